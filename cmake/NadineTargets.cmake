@@ -1,0 +1,65 @@
+# Helpers so that every library, test and executable is declared the same way.
+
+set(NADINE_WARNINGS -Wall -Wextra -Wno-unused-parameter)
+
+# The environment every test runs in: loopback-only DDS, the shared data folder.
+set(NADINE_TEST_ENV
+  "FASTRTPS_DEFAULT_PROFILES_FILE=${NADINE_DDS_CONFIG_DIR}/fastdds_loopback.xml"
+  "CYCLONEDDS_URI=file://${NADINE_DDS_CONFIG_DIR}/cyclonedds_loopback.xml"
+  "NADINE_SHARED_DIR=${NADINE_SHARED_DIR}"
+  "NADINE_SOURCE_DIR=${NADINE_SOURCE_DIR}")
+
+# nadine_library(NAME SOURCES ... [DEPS ...]): a static library with include/ as its public headers.
+function(nadine_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_compile_options(${name} PRIVATE ${NADINE_WARNINGS})
+  target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+
+# nadine_executable(NAME SOURCES ... [DEPS ...]): a program installed to bin/.
+function(nadine_executable name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${NADINE_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+  install(TARGETS ${name} RUNTIME DESTINATION bin)
+endfunction()
+
+# nadine_unit_test(NAME SOURCES ... [DEPS ...] [LABELS ...]): Catch2 cases, each its own ctest test.
+# For in-process logic only: no DDS, no network beyond 127.0.0.1 ports chosen by the OS.
+function(nadine_unit_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${NADINE_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} Catch2::Catch2WithMain)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    NADINE_SOURCE_DIR="${NADINE_SOURCE_DIR}" NADINE_SHARED_DIR="${NADINE_SHARED_DIR}"
+    NADINE_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  catch_discover_tests(${name} TEST_PREFIX "${name}:" PROPERTIES ENVIRONMENT "${NADINE_TEST_ENV}"
+    LABELS "unit;${ARG_LABELS}" TIMEOUT 120)
+endfunction()
+
+# nadine_dds_test(NAME SOURCES ... [DEPS ...]): a test binary that uses DDS. The whole binary is one
+# ctest test run inside a private network namespace (tools/netns.sh) with the loopback profiles, so
+# parallel tests never see each other and no packet leaves the machine.
+function(nadine_dds_test name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${NADINE_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} Catch2::Catch2WithMain)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE
+    NADINE_SOURCE_DIR="${NADINE_SOURCE_DIR}" NADINE_SHARED_DIR="${NADINE_SHARED_DIR}"
+    NADINE_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  add_test(NAME ${name} COMMAND ${NADINE_SOURCE_DIR}/tools/netns.sh $<TARGET_FILE:${name}>)
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${NADINE_TEST_ENV};NADINE_BIN_DIR=${CMAKE_BINARY_DIR}/bin"
+    LABELS "dds;${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
+endfunction()
