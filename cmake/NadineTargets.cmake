@@ -59,7 +59,15 @@ function(nadine_dds_test name)
   target_compile_definitions(${name} PRIVATE
     NADINE_SOURCE_DIR="${NADINE_SOURCE_DIR}" NADINE_SHARED_DIR="${NADINE_SHARED_DIR}"
     NADINE_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  # A private domain id per test binary as a second fence (10-100; never the robot's 0).
+  get_property(_next GLOBAL PROPERTY NADINE_NEXT_TEST_DOMAIN)
+  if(NOT _next)
+    set(_next 10)
+  endif()
+  math(EXPR _after "${_next} + 1")
+  set_property(GLOBAL PROPERTY NADINE_NEXT_TEST_DOMAIN ${_after})
   add_test(NAME ${name} COMMAND ${NADINE_SOURCE_DIR}/tools/netns.sh $<TARGET_FILE:${name}>)
-  set_tests_properties(${name} PROPERTIES ENVIRONMENT "${NADINE_TEST_ENV};NADINE_BIN_DIR=${CMAKE_BINARY_DIR}/bin"
+  set_tests_properties(${name} PROPERTIES
+    ENVIRONMENT "${NADINE_TEST_ENV};NADINE_DOMAIN=${_next};NADINE_BIN_DIR=${CMAKE_BINARY_DIR}/bin"
     LABELS "dds;${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
 endfunction()

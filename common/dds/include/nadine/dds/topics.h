@@ -1,0 +1,57 @@
+#pragma once
+// The one table of topics: name, IDL type and QoS (specs/dds.md §3). No service spells a topic name
+// or a QoS by hand; the Fast DDS wrapper and the Cyclone spy both read this table.
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+namespace nadine::dds {
+
+enum class Reliability : std::uint8_t { kBestEffort, kReliable };
+enum class Durability : std::uint8_t { kVolatile, kTransientLocal };
+enum class Liveliness : std::uint8_t { kAutomatic, kManualByTopic };
+
+struct QosSpec {
+  Reliability reliability = Reliability::kReliable;
+  int history_depth = 10;          // KEEP_LAST depth
+  Durability durability = Durability::kVolatile;
+  std::int64_t deadline_ms = 0;    // 0: none. Set on both writer and reader (RxO: offered <= requested)
+  std::int64_t lifespan_ms = 0;    // 0: infinite
+  Liveliness liveliness = Liveliness::kAutomatic;
+  std::int64_t lease_ms = 0;       // 0: infinite
+};
+
+struct TopicSpec {
+  std::string_view name;           // "sensor/video_frame"
+  std::string_view type_name;      // "nadine::VideoFrame", as both vendors register it
+  QosSpec qos;
+  std::string_view key;            // "" when unkeyed
+  std::string_view rate;           // documentation: the expected rate
+};
+
+namespace topics {
+extern const TopicSpec kVideoFrame;
+extern const TopicSpec kAudioChunk;
+extern const TopicSpec kFaces;
+extern const TopicSpec kUserState;
+extern const TopicSpec kVoiceActivity;
+extern const TopicSpec kUtterance;
+extern const TopicSpec kRobotResponse;
+extern const TopicSpec kDialogueTurn;
+extern const TopicSpec kAgentStatus;
+extern const TopicSpec kMemoryEvent;
+extern const TopicSpec kAffectState;
+extern const TopicSpec kRobotSpeech;
+extern const TopicSpec kAudioOut;
+extern const TopicSpec kAnimationFrame;
+extern const TopicSpec kActuatorState;
+extern const TopicSpec kEmergencyStop;
+extern const TopicSpec kHeartbeat;
+}  // namespace topics
+
+// Every topic of the mesh, in DESIGN §3 order.
+const std::vector<const TopicSpec*>& all_topics();
+// nullptr when unknown.
+const TopicSpec* find_topic(std::string_view name);
+
+}  // namespace nadine::dds

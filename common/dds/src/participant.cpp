@@ -1,0 +1,86 @@
+#include "nadine/dds/participant.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+
+#include <cstdlib>
+
+#include "nadine/common/log.h"
+
+#ifndef NADINE_DDS_CONFIG_DIR
+#error "NADINE_DDS_CONFIG_DIR must name the folder with the loopback profiles"
+#endif
+
+namespace nadine::dds {
+
+using namespace eprosima::fastdds::dds;
+
+void use_loopback_profiles_by_default() {
+  // 0: keep what the caller exported; that is how a deployment profile is chosen.
+  const char* dir = std::getenv("NADINE_DDS_CONFIG_DIR");
+  const std::string base = dir ? dir : NADINE_DDS_CONFIG_DIR;
+  setenv("FASTRTPS_DEFAULT_PROFILES_FILE", (base + "/fastdds_loopback.xml").c_str(), 0);
+  setenv("CYCLONEDDS_URI", ("file://" + base + "/cyclonedds_loopback.xml").c_str(), 0);
+}
+
+int resolve_domain_id(int configured) {
+  if (const char* env = std::getenv("NADINE_DOMAIN")) {
+    try {
+      const int id = std::stoi(env);
+      if (id >= 0 && id <= 232) return id;
+    } catch (const std::exception&) {
+    }
+    log::warn("NADINE_DOMAIN='{}' is not a domain id in [0, 232]; using {}", env, configured);
+  }
+  return configured;
+}
+
+Result<std::shared_ptr<Participant>> Participant::create(int domain_id, const std::string& name) {
+  use_loopback_profiles_by_default();
+  auto* factory = DomainParticipantFactory::get_instance();
+  // load_profiles() before reading the default QoS, or the XML profile is ignored (toolchain P8).
+  factory->load_profiles();
+  DomainParticipantQos qos;
+  factory->get_default_participant_qos(qos);
+  qos.name(name);
+  std::shared_ptr<Participant> self(new Participant());
+  self->domain_id_ = domain_id;
+  self->name_ = name;
+  self->participant_ = factory->create_participant(domain_id, qos);
+  if (self->participant_ == nullptr) {
+    return make_error(ErrorCode::kUnavailable, "cannot create a DDS participant on domain " + std::to_string(domain_id));
+  }
+  self->publisher_ = self->participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
+  self->subscriber_ = self->participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  if (!self->publisher_ || !self->subscriber_) {
+    return make_error(ErrorCode::kUnavailable, "cannot create the DDS publisher/subscriber");
+  }
+  return self;
+}
+
+Participant::~Participant() {
+  if (participant_ == nullptr) return;
+  participant_->delete_contained_entities();
+  DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+Result<Topic*> Participant::topic(const TopicSpec& spec, TypeSupport type) {
+  std::lock_guard lock(mutex_);
+  const auto found = topics_.find(spec.name);
+  if (found != topics_.end()) return found->second;
+  if (type.get_type_name() != spec.type_name) {
+    return make_error(ErrorCode::kInvalidArgument, "topic " + std::string(spec.name) + " carries " +
+                                                       std::string(spec.type_name) + ", not " + type.get_type_name());
+  }
+  if (participant_->find_type(std::string(spec.type_name)).empty()) {
+    if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      return make_error(ErrorCode::kInternal, "cannot register DDS type " + std::string(spec.type_name));
+    }
+  }
+  Topic* topic = participant_->create_topic(std::string(spec.name), std::string(spec.type_name), TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) return make_error(ErrorCode::kInternal, "cannot create topic " + std::string(spec.name));
+  topics_.emplace(std::string(spec.name), topic);
+  return topic;
+}
+
+}  // namespace nadine::dds

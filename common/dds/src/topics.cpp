@@ -1,0 +1,50 @@
+#include "nadine/dds/topics.h"
+
+namespace nadine::dds::topics {
+
+using R = Reliability;
+using D = Durability;
+
+// clang-format off
+const TopicSpec kVideoFrame    {"sensor/video_frame",        "nadine::VideoFrame",     {R::kBestEffort, 1,    D::kVolatile,       0,  100}, "camera_id", "15-30 Hz"};
+const TopicSpec kAudioChunk    {"sensor/audio_chunk",        "nadine::AudioChunk",     {R::kReliable,   50,   D::kVolatile},                "mic_id",    "50 Hz"};
+const TopicSpec kFaces         {"perception/faces",          "nadine::FaceArray",      {R::kReliable,   10,   D::kVolatile},                "camera_id", "<= 10 Hz"};
+const TopicSpec kUserState     {"perception/user_state",     "nadine::UserState",      {R::kReliable,   1,    D::kTransientLocal},          "user_id",   "on change"};
+const TopicSpec kVoiceActivity {"perception/voice_activity", "nadine::VoiceActivity",  {R::kReliable,   10,   D::kVolatile},                "mic_id",    "events"};
+const TopicSpec kUtterance     {"perception/utterance",      "nadine::Utterance",      {R::kReliable,   100,  D::kVolatile},                "",          "partials + finals"};
+const TopicSpec kRobotResponse {"dialogue/robot_response",   "nadine::RobotResponse",  {R::kReliable,   32,   D::kVolatile},                "",          "events"};
+const TopicSpec kDialogueTurn  {"dialogue/turn",             "nadine::DialogueTurn",   {R::kReliable,   1000, D::kTransientLocal},          "",          "events"};
+const TopicSpec kAgentStatus   {"dialogue/agent_status",     "nadine::AgentStatus",    {R::kReliable,   1,    D::kTransientLocal},          "",          "on change"};
+const TopicSpec kMemoryEvent   {"memory/event",              "nadine::MemoryEvent",    {R::kReliable,   32,   D::kVolatile},                "",          "events"};
+const TopicSpec kAffectState   {"affect/state",              "nadine::AffectState",    {R::kReliable,   1,    D::kTransientLocal, 2000},    "",          "on change + 2 Hz"};
+const TopicSpec kRobotSpeech   {"speech/robot_speech",       "nadine::RobotSpeech",    {R::kReliable,   32,   D::kVolatile},                "",          "events"};
+const TopicSpec kAudioOut      {"speech/audio_out",          "nadine::AudioChunk",     {R::kReliable,   50,   D::kVolatile},                "mic_id",    "50 Hz while speaking"};
+const TopicSpec kAnimationFrame{"control/animation_frame",   "nadine::AnimationFrame", {R::kBestEffort, 1,    D::kVolatile,       60, 50, Liveliness::kAutomatic, 200}, "", "50-100 Hz"};
+const TopicSpec kActuatorState {"control/actuator_state",    "nadine::ActuatorState",  {R::kBestEffort, 1,    D::kVolatile},                "",          "10-50 Hz"};
+const TopicSpec kEmergencyStop {"control/estop",             "nadine::EmergencyStop",  {R::kReliable,   1,    D::kTransientLocal},          "",          "on change"};
+const TopicSpec kHeartbeat     {"system/heartbeat",          "nadine::Heartbeat",      {R::kReliable,   1,    D::kTransientLocal, 1000, 0, Liveliness::kManualByTopic, 1000}, "service", "2 Hz"};
+// clang-format on
+
+}  // namespace nadine::dds::topics
+
+namespace nadine::dds {
+
+const std::vector<const TopicSpec*>& all_topics() {
+  static const std::vector<const TopicSpec*> table = {
+      &topics::kVideoFrame,    &topics::kAudioChunk,   &topics::kFaces,         &topics::kUserState,
+      &topics::kVoiceActivity, &topics::kUtterance,    &topics::kRobotResponse, &topics::kDialogueTurn,
+      &topics::kAgentStatus,   &topics::kMemoryEvent,  &topics::kAffectState,   &topics::kRobotSpeech,
+      &topics::kAudioOut,      &topics::kAnimationFrame, &topics::kActuatorState, &topics::kEmergencyStop,
+      &topics::kHeartbeat,
+  };
+  return table;
+}
+
+const TopicSpec* find_topic(std::string_view name) {
+  for (const TopicSpec* spec : all_topics()) {
+    if (spec->name == name) return spec;
+  }
+  return nullptr;
+}
+
+}  // namespace nadine::dds
