@@ -1,0 +1,94 @@
+// nadine — the one CLI of the robot. Built-in: up, status, chat, say, help. Everything else
+// `nadine X ...` runs the program `nadine-X ...` beside it (spy, memory, llm, tools, affect, demo),
+// and `nadine bench NAME` runs `nadine-bench-NAME`.
+#include <limits.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "nadine/cli/commands.h"
+#include "nadine/common/config.h"
+#include "nadine/common/log.h"
+
+namespace {
+
+std::filesystem::path self_dir() {
+  char path[PATH_MAX] = {0};
+  const ssize_t n = readlink("/proc/self/exe", path, sizeof(path) - 1);
+  if (n <= 0) return ".";
+  return std::filesystem::path(std::string(path, static_cast<std::size_t>(n))).parent_path();
+}
+
+int run_program(const std::string& program, int argc, char** argv, int first_arg) {
+  const std::filesystem::path exe = self_dir() / program;
+  if (!std::filesystem::exists(exe)) {
+    std::fprintf(stderr, "nadine: '%s' is not built (no %s). Try: nadine help\n", program.c_str(), exe.c_str());
+    return 127;
+  }
+  std::vector<char*> args;
+  std::string exe_string = exe.string();
+  args.push_back(exe_string.data());
+  for (int i = first_arg; i < argc; ++i) args.push_back(argv[i]);
+  args.push_back(nullptr);
+  execv(exe_string.c_str(), args.data());
+  std::fprintf(stderr, "nadine: cannot run %s: %s\n", exe_string.c_str(), std::strerror(errno));
+  return 127;
+}
+
+void usage() {
+  std::puts(
+      "usage: nadine COMMAND [ARGS]\n"
+      "\n"
+      "  demo [--text]                 the whole robot offline, with the scripted scenario\n"
+      "  up [--config FILE]            launch and supervise the services the config names\n"
+      "  status                        which services are alive (from their heartbeats)\n"
+      "  chat [--user ID] [--name N]   talk to the robot from the terminal\n"
+      "  say TEXT [--user ID]          one utterance, for scripts\n"
+      "  spy list|echo T|hz T|record F|replay F   watch the mesh through Cyclone DDS\n"
+      "  memory ingest|search|list|export|forget|stats ...\n"
+      "  llm chat TEXT                 stream a reply from the LLM gateway\n"
+      "  tools list | tools call NAME JSON\n"
+      "  affect simulate SCRIPT.yaml [--plot FILE.png]\n"
+      "  bench NAME                    a benchmark: dds, affect, llm, agent, locomo, memory-scale,\n"
+      "                                vision, asr, animation, actuators, e2e\n"
+      "\n"
+      "Common options: --config FILE (default configs/default.yaml or $NADINE_CONFIG), --domain N\n"
+      "(or $NADINE_DOMAIN).");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::strcmp(argv[1], "help") == 0 || std::strcmp(argv[1], "--help") == 0 ||
+      std::strcmp(argv[1], "-h") == 0) {
+    usage();
+    return 0;
+  }
+  const std::string command = argv[1];
+  try {
+    nadine::log::init("nadine", "warn");
+    if (command == "up") return nadine::cli::command_up(argc - 1, argv + 1, self_dir());
+    if (command == "status") return nadine::cli::command_status(argc - 1, argv + 1);
+    if (command == "chat") return nadine::cli::command_chat(argc - 1, argv + 1);
+    if (command == "say") return nadine::cli::command_say(argc - 1, argv + 1);
+    if (command == "bench") {
+      if (argc < 3) {
+        std::fprintf(stderr, "usage: nadine bench NAME [ARGS]\n");
+        return 2;
+      }
+      return run_program(std::string("nadine-bench-") + argv[2], argc, argv, 3);
+    }
+  } catch (const nadine::ConfigError& e) {
+    std::fprintf(stderr, "nadine: config error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "nadine: %s\n", e.what());
+    return 1;
+  }
+  return run_program("nadine-" + command, argc, argv, 2);
+}
