@@ -18,6 +18,7 @@ endif()
 # Every binary falls back to the loopback-only DDS profiles in this directory (see common/dds).
 set(NADINE_DDS_CONFIG_DIR ${PROJECT_SOURCE_DIR}/configs/dds)
 set(NADINE_SOURCE_DIR ${PROJECT_SOURCE_DIR})
+set(NADINE_IDL ${PROJECT_SOURCE_DIR}/idl/dds/nadine.idl)
 set(NADINE_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared CACHE PATH "The shared/ folder with specs and real data")
 
 include(cmake/Dependencies.cmake)

@@ -1,5 +1,5 @@
 # DDS types, generated at build time (fastddsgen output is not deterministic: never commit it).
-set(NADINE_IDL ${CMAKE_CURRENT_SOURCE_DIR}/dds/nadine.idl)
+
 set(_gen ${CMAKE_CURRENT_BINARY_DIR}/fastdds_gen)   # not idlc's directory: both emit nadine.h
 set(_gen_src ${_gen}/nadine.cxx ${_gen}/nadinePubSubTypes.cxx)
 add_custom_command(

@@ -14,17 +14,10 @@
 #include <string>
 
 #include "nadine/common/result.h"
+#include "nadine/dds/environment.h"
 #include "nadine/dds/topics.h"
 
 namespace nadine::dds {
-
-// Sets FASTRTPS_DEFAULT_PROFILES_FILE and CYCLONEDDS_URI to the project's loopback-only profiles
-// unless the caller already exported them (that is how a deployment profile is opted into).
-// Every main() calls this before any DDS call.
-void use_loopback_profiles_by_default();
-
-// The domain id: NADINE_DOMAIN if set, else `configured` (the robot config's robot.domain).
-int resolve_domain_id(int configured);
 
 // Counters of the events DDS reports only to listeners; logged as they happen.
 struct DdsEventCounters {
