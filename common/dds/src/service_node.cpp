@@ -25,8 +25,10 @@ ServiceArgs parse_service_args(int argc, char** argv) {
       args.domain = std::stoi(value("--domain"));
     } else if (a == "--log-level") {
       args.log_level = value("--log-level");
+    } else if (a == "--check-config") {
+      args.check_config = true;
     } else if (a == "--help" || a == "-h") {
-      std::printf("usage: %s [--config FILE] [--domain N] [--log-level LEVEL] ...\n", argv[0]);
+      std::printf("usage: %s [--config FILE] [--domain N] [--log-level LEVEL] [--check-config] ...\n", argv[0]);
       std::exit(0);
     } else {
       args.rest.push_back(a);
@@ -95,6 +97,15 @@ ServiceContext::ServiceContext(std::string service, ServiceArgs args, ConfigNode
   heartbeat_.set_state(LifecycleState::kInactive);
 }
 
+namespace {
+struct ConfigChecked {};
+}  // namespace
+
+void ServiceContext::activate() {
+  if (args_.check_config) throw ConfigChecked{};
+  heartbeat_.set_state(LifecycleState::kActive);
+}
+
 std::string ServiceContext::data_dir() const { return resolve_data_dir(robot_, config_path_); }
 
 void ServiceContext::spin(const std::function<void()>& tick, std::chrono::milliseconds period) {
@@ -128,7 +139,13 @@ int run_service(int argc, char** argv, const std::string& service, const std::fu
       return 1;
     }
     ServiceContext context(service, std::move(args), root, robot, path, participant.value());
-    const int code = body(context);
+    int code = 0;
+    try {
+      code = body(context);
+    } catch (const ConfigChecked&) {
+      std::printf("%s: config %s is valid\n", service.c_str(), path.c_str());
+      return 0;
+    }
     context.set_state(LifecycleState::kFinalized);
     log::info("stopped (exit {})", code);
     return code;

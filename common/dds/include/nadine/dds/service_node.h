@@ -30,6 +30,7 @@ struct ServiceArgs {
   std::string config_path;       // --config FILE
   std::optional<int> domain;     // --domain N
   std::string log_level;         // --log-level LEVEL
+  bool check_config = false;     // --check-config: read and validate the config, then exit 0
   std::vector<std::string> rest; // everything else, for the service
 };
 
@@ -67,7 +68,9 @@ class ServiceContext {
   std::string data_dir() const;
   std::shared_ptr<Participant> participant() { return participant_; }
 
-  void activate() { heartbeat_.set_state(LifecycleState::kActive); }
+  // The service is configured and starts working. With --check-config the config has been read in
+  // full by now, so the service exits here with status 0.
+  void activate();
   void deactivate() { heartbeat_.set_state(LifecycleState::kInactive); }
   void set_state(LifecycleState state) { heartbeat_.set_state(state); }
   // Calls `tick` every `period` until SIGINT/SIGTERM (or request_stop()).

@@ -1,0 +1,35 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!--
+  Fast DDS 2.9 profile for a robot spread over several machines on one LAN. OPT-IN ONLY: select it
+  on purpose with FASTRTPS_DEFAULT_PROFILES_FILE=<path>/fastdds_lan.xml on every host of the robot.
+  Never used by tests or by default: it sends discovery multicast out of the LAN interface.
+
+  Shared memory between processes of a host, UDPv4 on the LAN interface for the rest. Replace
+  192.168.1.0 below with the robot's interface address on each host.
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>shm</transport_id>
+        <type>SHM</type>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>udp_lan</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>192.168.1.0</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
+    </transport_descriptors>
+    <participant profile_name="robot_lan" is_default_profile="true">
+      <rtps>
+        <userTransports>
+          <transport_id>shm</transport_id>
+          <transport_id>udp_lan</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>

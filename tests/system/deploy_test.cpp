@@ -1,0 +1,53 @@
+// The deployment files say what the build makes: every compose service runs an executable the
+// build produces, with a config that exists and that the service itself accepts.
+#include <catch2/catch.hpp>
+#include <sys/wait.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "nadine/common/robot_config.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+fs::path bin_dir() { return fs::path(NADINE_BINARY_DIR) / "bin"; }
+// /opt/nadine/configs/x.yaml in the image is configs/x.yaml in the repository.
+fs::path repo_path_of(const std::string& image_path) {
+  const std::string prefix = "/opt/nadine/";
+  REQUIRE(image_path.rfind(prefix, 0) == 0);
+  return fs::path(NADINE_SOURCE_DIR) / image_path.substr(prefix.size());
+}
+}  // namespace
+
+TEST_CASE("every compose service runs a built executable with a config it accepts") {
+  const YAML::Node compose = YAML::LoadFile(std::string(NADINE_SOURCE_DIR) + "/deploy/docker-compose.yml");
+  REQUIRE(compose["services"].IsMap());
+  int checked = 0;
+  for (const auto& item : compose["services"]) {
+    const std::string name = item.first.as<std::string>();
+    INFO("compose service " << name);
+    const YAML::Node entrypoint = item.second["entrypoint"];
+    REQUIRE(entrypoint.IsSequence());
+    REQUIRE(entrypoint.size() >= 3);
+    const fs::path exe = bin_dir() / fs::path(entrypoint[0].as<std::string>()).filename();
+    CHECK(fs::exists(exe));
+    REQUIRE(entrypoint[1].as<std::string>() == "--config");
+    const fs::path config = repo_path_of(entrypoint[2].as<std::string>());
+    REQUIRE(fs::exists(config));
+    CHECK_NOTHROW(nadine::load_robot_config(config.string()));
+    if (!fs::exists(exe)) continue;
+    const std::string command = exe.string() + " --check-config --config " + config.string() + " --log-level warn >/dev/null";
+    const int status = std::system(command.c_str());
+    CHECK(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 0);
+    ++checked;
+  }
+  CHECK(checked >= 10);
+}
+
+TEST_CASE("the default robot config names only known sections") {
+  CHECK_NOTHROW(nadine::load_robot_config(std::string(NADINE_SOURCE_DIR) + "/configs/default.yaml"));
+}
