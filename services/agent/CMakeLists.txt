@@ -1,0 +1,8 @@
+# agent: the SoR-ReAct dialogue manager.
+nadine_library(nadine_agent
+  SOURCES src/agent_config.cpp src/prompt_builder.cpp src/answer.cpp src/sessions.cpp src/dialogue_manager.cpp
+  DEPS nadine_common nlohmann_json::nlohmann_json)
+
+nadine_unit_test(agent_test
+  SOURCES test/dialogue_manager_test.cpp test/answer_test.cpp
+  DEPS nadine_agent)

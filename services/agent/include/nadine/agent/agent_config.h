@@ -1,0 +1,59 @@
+#pragma once
+// Configuration of the agent (section `agent:` of the robot config).
+#include <string>
+#include <vector>
+
+#include "nadine/common/config.h"
+
+namespace nadine::agent {
+
+struct AgentConfig {
+  // Persona (the system message).
+  std::string robot_name = "Nadine";
+  std::string role = "a social robot who welcomes visitors, chats with them and answers their questions";
+  std::string personality = "warm, curious and a little playful; calm and patient";
+  std::string speaking_style =
+      "Speak in short, natural sentences for speech: no lists, no URLs, no markdown, no emojis.";
+
+  // Services.
+  std::string llm_address = "127.0.0.1:50051";
+  std::string tools_address = "127.0.0.1:50052";
+  std::string memory_address = "127.0.0.1:50053";
+
+  // Budgets and limits (agent-llm.md §4.4).
+  int turn_budget_ms = 8000;           // wall clock for a whole turn
+  int llm_timeout_ms = 6000;           // one LLM call
+  int contextualise_timeout_ms = 1500;
+  int retrieve_timeout_ms = 1000;
+  int tool_timeout_ms = 4000;
+  int max_tool_calls = 3;
+  int max_llm_calls = 4;
+  int knowledge_k = 5;
+  int episodic_k = 5;
+  int history_token_budget = 1500;     // chat history cut from the old end
+  std::string tool_mode = "native";    // native (OpenAI tools) | text (ReAct format in the prompt)
+  bool single_system_message = false;  // join persona and instructions for one-system templates
+
+  // Ablations (paper §4): each off removes exactly its block from the prompt.
+  bool use_tools = true;
+  bool use_memory = true;              // long-term (episodic) memories
+  bool use_knowledge = true;
+  bool use_affect = true;              // the robot's emotion and mood block
+  bool contextualise = true;           // rewrite the question with the history before retrieval
+
+  // Sessions.
+  int session_timeout_ms = 30000;      // a user gone this long ends the session
+  bool greet_returning_users = true;   // greet a known user by name with something from the last visit
+  bool greet_new_users = true;
+  std::string greeting_new = "Hello! I'm {robot}. What's your name?";
+  std::string greeting_returning = "Welcome back, {name}!";
+  std::string greeting_recall = "Last time you told me: \"{memory}\"";
+
+  std::vector<std::string> gestures = {"none", "nod", "wave", "bow", "shrug", "head_tilt", "head_shake", "think"};
+  std::string apology = "Sorry, I couldn't work that out just now.";
+  std::string timeout_apology = "Sorry, I'm a bit slow right now. Could you say that again?";
+};
+
+AgentConfig read_agent_config(ConfigNode node);
+
+}  // namespace nadine::agent
