@@ -6,3 +6,6 @@ nadine_library(nadine_agent
 nadine_unit_test(agent_test
   SOURCES test/dialogue_manager_test.cpp test/answer_test.cpp
   DEPS nadine_agent)
+
+nadine_library(nadine_agent_grpc SOURCES src/grpc_ports.cpp DEPS nadine_agent nadine_rpc nadine_proto)
+nadine_executable(agent SOURCES src/main.cpp src/agent_adapter.cpp DEPS nadine_agent nadine_agent_grpc nadine_dds)
