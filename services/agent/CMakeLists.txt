@@ -9,3 +9,4 @@ nadine_unit_test(agent_test
 
 nadine_library(nadine_agent_grpc SOURCES src/grpc_ports.cpp DEPS nadine_agent nadine_rpc nadine_proto)
 nadine_executable(agent SOURCES src/main.cpp src/agent_adapter.cpp DEPS nadine_agent nadine_agent_grpc nadine_dds)
+nadine_unit_test(agent_grpc_test SOURCES test/grpc_ports_test.cpp DEPS nadine_agent_grpc)
