@@ -1,6 +1,8 @@
 # Tools around the mesh: the nadine CLI, the Cyclone spy, the actuator simulator, benchmarks.
-foreach(_tool cli spy actuator-sim bench)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_tool}/CMakeLists.txt)
-    add_subdirectory(${_tool})
-  endif()
-endforeach()
+add_subdirectory(cli)
+add_subdirectory(spy)
+add_subdirectory(bench)
+# actuator-bridge's tests may have added the simulator already.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/actuator-sim/CMakeLists.txt AND NOT TARGET nadine_actuator_sim)
+  add_subdirectory(actuator-sim)
+endif()

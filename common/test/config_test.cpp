@@ -106,3 +106,11 @@ TEST_CASE("list items carry their index in error paths") {
 TEST_CASE("a missing file is a clear error") {
   CHECK_THROWS_WITH(ConfigNode::load_file("/nonexistent/robot.yaml"), Catch::Contains("/nonexistent/robot.yaml"));
 }
+
+TEST_CASE("unsigned keys take their whole range and refuse negatives") {
+  auto root = nadine::ConfigNode::parse("a: 18446744073709551615\nb: -1\n", "u.yaml");
+  std::size_t a = 0, b = 0;
+  root.get("a", a);
+  CHECK(a == std::numeric_limits<std::size_t>::max());
+  CHECK_THROWS_WITH(root.get("b", b), Catch::Contains("u.yaml:2: b:"));
+}

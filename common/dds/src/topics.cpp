@@ -22,6 +22,7 @@ const TopicSpec kAudioOut      {"speech/audio_out",          "nadine::AudioChunk
 const TopicSpec kAnimationFrame{"control/animation_frame",   "nadine::AnimationFrame", {R::kBestEffort, 1,    D::kVolatile,       60, 50, Liveliness::kAutomatic, 200}, "", "50-100 Hz"};
 const TopicSpec kActuatorState {"control/actuator_state",    "nadine::ActuatorState",  {R::kBestEffort, 1,    D::kVolatile},                "",          "10-50 Hz"};
 const TopicSpec kEmergencyStop {"control/estop",             "nadine::EmergencyStop",  {R::kReliable,   1,    D::kTransientLocal},          "",          "on change"};
+const TopicSpec kSimActuatorState{"sim/actuator_state",      "nadine::ActuatorState",  {R::kBestEffort, 1,    D::kVolatile},                "",          "10-50 Hz"};
 const TopicSpec kHeartbeat     {"system/heartbeat",          "nadine::Heartbeat",      {R::kReliable,   1,    D::kTransientLocal, 1000, 0, Liveliness::kManualByTopic, 1000}, "service", "2 Hz"};
 // clang-format on
 
@@ -35,7 +36,7 @@ const std::vector<const TopicSpec*>& all_topics() {
       &topics::kVoiceActivity, &topics::kUtterance,    &topics::kRobotResponse, &topics::kDialogueTurn,
       &topics::kAgentStatus,   &topics::kMemoryEvent,  &topics::kAffectState,   &topics::kRobotSpeech,
       &topics::kAudioOut,      &topics::kAnimationFrame, &topics::kActuatorState, &topics::kEmergencyStop,
-      &topics::kHeartbeat,
+      &topics::kHeartbeat,     &topics::kSimActuatorState,
   };
   return table;
 }

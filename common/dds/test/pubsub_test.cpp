@@ -51,7 +51,7 @@ TEST_CASE("every topic in the table has a distinct name and a known type") {
     CHECK(names.insert(spec->name).second);
     CHECK(spec->type_name.rfind("nadine::", 0) == 0);
   }
-  CHECK(all_topics().size() == 17);
+  CHECK(all_topics().size() == 18);
   CHECK(find_topic("affect/state") == &topics::kAffectState);
   CHECK(find_topic("no/such") == nullptr);
 }

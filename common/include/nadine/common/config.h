@@ -104,12 +104,21 @@ void ConfigNode::get(const std::string& key, T& out) {
       // yaml-cpp happily reads 1.5 as an int's garbage; check the text first.
       const std::string text = value.as<std::string>();
       std::size_t used = 0;
-      const long long parsed = std::stoll(text, &used, 0);
-      if (used != text.size()) throw std::invalid_argument(text);
-      if (parsed < static_cast<long long>(std::numeric_limits<T>::lowest()) ||
-          parsed > static_cast<long long>(std::numeric_limits<T>::max()))
-        fail(key, "'" + text + "' does not fit the type");
-      out = static_cast<T>(parsed);
+      if constexpr (std::is_unsigned_v<T>) {
+        if (text.find('-') != std::string::npos) fail(key, "'" + text + "' must not be negative");
+        const unsigned long long parsed = std::stoull(text, &used, 0);
+        if (used != text.size()) throw std::invalid_argument(text);
+        if (parsed > static_cast<unsigned long long>(std::numeric_limits<T>::max()))
+          fail(key, "'" + text + "' does not fit the type");
+        out = static_cast<T>(parsed);
+      } else {
+        const long long parsed = std::stoll(text, &used, 0);
+        if (used != text.size()) throw std::invalid_argument(text);
+        if (parsed < static_cast<long long>(std::numeric_limits<T>::lowest()) ||
+            parsed > static_cast<long long>(std::numeric_limits<T>::max()))
+          fail(key, "'" + text + "' does not fit the type");
+        out = static_cast<T>(parsed);
+      }
     } else {
       out = value.as<T>();
     }

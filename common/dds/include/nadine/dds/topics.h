@@ -47,6 +47,7 @@ extern const TopicSpec kAnimationFrame;
 extern const TopicSpec kActuatorState;
 extern const TopicSpec kEmergencyStop;
 extern const TopicSpec kHeartbeat;
+extern const TopicSpec kSimActuatorState;  // the actuator simulator's measured joints
 }  // namespace topics
 
 // Every topic of the mesh, in DESIGN §3 order.
