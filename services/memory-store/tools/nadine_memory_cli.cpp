@@ -1,0 +1,362 @@
+// nadine-memory: the `nadine memory ...` subcommands. Works on the data dir directly (the library)
+// or, with --server ADDR, against a running memory-store over gRPC.
+#include <grpcpp/grpcpp.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "memory.grpc.pb.h"
+#include "nadine/common/config.h"
+#include "nadine/common/log.h"
+#include "nadine/memory/document_text.h"
+#include "nadine/memory/memory_store.h"
+
+using namespace nadine::memory;
+namespace fs = std::filesystem;
+namespace v1 = nadine::memory::v1;
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: nadine-memory [--config FILE] [--data-dir DIR] [--server ADDR] COMMAND ...
+  ingest PATH                 knowledge documents (.md .markdown .txt .html .htm; a folder is walked)
+  search QUERY [--user U] [--k N] [--json]
+  list USER [--limit N]       a user's episodic segments
+  export USER                 JSON of everything kept about a person (direct mode)
+  forget USER                 delete every trace of a person
+  stats
+--config FILE reads its `memory:` section; --data-dir overrides memory.data_dir.
+--server ADDR (e.g. 127.0.0.1:50061) talks to a running memory-store instead of the data dir.
+)";
+
+struct Options {
+  std::string config_file;
+  std::string data_dir;
+  std::string server;
+  std::string user;
+  int k = 0;
+  int limit = 100;
+  bool json = false;
+  std::vector<std::string> positional;
+};
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool is_document(const fs::path& p) {
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+  return ext == ".md" || ext == ".markdown" || ext == ".txt" || ext == ".html" || ext == ".htm";
+}
+
+std::vector<fs::path> collect_documents(const fs::path& root) {
+  std::vector<fs::path> files;
+  if (fs::is_regular_file(root)) {
+    files.push_back(root);
+  } else if (fs::is_directory(root)) {
+    for (const auto& e : fs::recursive_directory_iterator(root))
+      if (e.is_regular_file() && is_document(e.path())) files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+void progress(std::size_t done, std::size_t total, const std::string& label) {
+  const int width = 30;
+  const int filled = total ? static_cast<int>(width * done / total) : width;
+  if (isatty(STDERR_FILENO)) {
+    std::fprintf(stderr, "\r[%s%s] %zu/%zu %-40.40s", std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), done, total, label.c_str());
+    if (done == total) std::fprintf(stderr, "\n");
+  } else {
+    std::fprintf(stderr, "[%zu/%zu] %s\n", done, total, label.c_str());
+  }
+  std::fflush(stderr);
+}
+
+void print_passages(const char* heading, const std::vector<Passage>& list) {
+  if (list.empty()) return;
+  std::cout << heading << ":\n";
+  int rank = 1;
+  for (const auto& p : list) {
+    std::cout << "  " << rank++ << ". [" << p.memory_id << "] score " << p.score << " (" << p.lists() << ") " << p.source
+              << "\n     " << p.text.substr(0, 300) << (p.text.size() > 300 ? "..." : "") << "\n";
+  }
+}
+
+nlohmann::json passage_json(const Passage& p) {
+  return {{"id", p.memory_id},        {"kind", p.kind == MemoryKind::kKnowledge ? "knowledge" : "episodic"},
+          {"score", p.score},         {"lists", p.lists()},
+          {"source", p.source},       {"user_id", p.user_id},
+          {"start_ns", p.first_stamp_ns}, {"end_ns", p.last_stamp_ns},
+          {"turn_ids", p.turn_ids},   {"text", p.text}};
+}
+
+// ---- direct mode ----
+
+int run_direct(const Options& o, MemoryConfig config) {
+  if (!o.data_dir.empty()) config.data_dir = o.data_dir;
+  config.flush_sessions_on_close = false;  // a CLI must not close the live robot's sessions
+  auto opened = MemoryStore::open(config);
+  if (!opened) {
+    std::cerr << "nadine-memory: " << opened.error().describe() << "\n";
+    return 1;
+  }
+  auto& store = **opened;
+  const std::string& cmd = o.positional[0];
+  if (cmd == "ingest") {
+    if (o.positional.size() < 2) return std::cerr << kUsage, 2;
+    const auto files = collect_documents(o.positional[1]);
+    if (files.empty()) {
+      std::cerr << "nadine-memory: no documents at " << o.positional[1] << "\n";
+      return 1;
+    }
+    int chunks = 0, changed = 0, unchanged = 0, failed = 0;
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      progress(i, files.size(), files[i].filename().string());
+      const std::string content = read_file(files[i]);
+      auto r = store.ingest_document({files[i].filename().string(), document_to_text(files[i].string(), content),
+                                      mime_type_for(files[i].string())});
+      if (!r) {
+        std::cerr << "\n" << files[i] << ": " << r.error().message << "\n";
+        ++failed;
+        continue;
+      }
+      chunks += r->chunks;
+      changed += r->documents;
+      unchanged += r->unchanged;
+    }
+    progress(files.size(), files.size(), "done");
+    std::cout << changed << " documents ingested (" << chunks << " chunks), " << unchanged << " unchanged, " << failed
+              << " failed\n";
+    return failed ? 1 : 0;
+  }
+  if (cmd == "search") {
+    if (o.positional.size() < 2) return std::cerr << kUsage, 2;
+    RetrieveRequest req;
+    req.query = o.positional[1];
+    req.user_id = o.user;
+    req.k = o.k;
+    auto r = store.retrieve(req);
+    if (!r) return std::cerr << "nadine-memory: " << r.error().describe() << "\n", 1;
+    if (o.json) {
+      nlohmann::json j = {{"knowledge", nlohmann::json::array()}, {"episodic", nlohmann::json::array()}, {"degraded", r->degraded}};
+      for (const auto& p : r->knowledge) j["knowledge"].push_back(passage_json(p));
+      for (const auto& p : r->episodic) j["episodic"].push_back(passage_json(p));
+      std::cout << j.dump(2) << "\n";
+    } else {
+      print_passages("knowledge", r->knowledge);
+      print_passages("episodic", r->episodic);
+      if (r->knowledge.empty() && r->episodic.empty()) std::cout << "nothing found\n";
+    }
+    return 0;
+  }
+  if (cmd == "list") {
+    if (o.positional.size() < 2) return std::cerr << kUsage, 2;
+    auto r = store.list_memories(o.positional[1], o.limit, 0);
+    if (!r) return std::cerr << "nadine-memory: " << r.error().describe() << "\n", 1;
+    std::cout << r->total << " memories of " << o.positional[1] << "\n";
+    for (const auto& s : r->segments)
+      std::cout << "[" << s.memory_id << "] " << s.kind << " session " << s.session_id << ", " << s.turn_ids.size()
+                << " turns\n" << s.text << "\n\n";
+    return 0;
+  }
+  if (cmd == "export") {
+    if (o.positional.size() < 2) return std::cerr << kUsage, 2;
+    auto r = store.export_user(o.positional[1]);
+    if (!r) return std::cerr << "nadine-memory: " << r.error().describe() << "\n", 1;
+    std::cout << *r << "\n";
+    return 0;
+  }
+  if (cmd == "forget") {
+    if (o.positional.size() < 2) return std::cerr << kUsage, 2;
+    auto r = store.forget_user(o.positional[1]);
+    if (!r) return std::cerr << "nadine-memory: " << r.error().describe() << "\n", 1;
+    std::cout << "forgot " << o.positional[1] << ": " << r->turns_deleted << " turns, " << r->segments_deleted
+              << " memories, " << r->files_deleted << " index files\n";
+    return 0;
+  }
+  if (cmd == "stats") {
+    auto s = store.stats();
+    if (!s) return std::cerr << "nadine-memory: " << s.error().describe() << "\n", 1;
+    nlohmann::json j = {{"users", s->users},           {"sessions", s->sessions},
+                        {"turns", s->turns},           {"segments", s->segments},
+                        {"knowledge_chunks", s->knowledge_chunks}, {"documents", s->documents},
+                        {"embedder", s->embedder},     {"dimension", s->dimension},
+                        {"database_bytes", s->database_bytes}, {"index_bytes", s->index_bytes},
+                        {"spaces", s->spaces},         {"hnsw_spaces", s->hnsw_spaces},
+                        {"index_rebuilds", s->index_rebuilds}, {"index_repairs", s->index_repairs}};
+    auto problems = store.check_consistency();
+    if (problems) j["consistency_problems"] = *problems;
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::cerr << "nadine-memory: unknown command '" << cmd << "'\n" << kUsage;
+  return 2;
+}
+
+// ---- server mode ----
+
+int rpc_failed(const grpc::Status& st) {
+  std::cerr << "nadine-memory: " << st.error_code() << " " << st.error_message() << "\n";
+  return 1;
+}
+
+void deadline(grpc::ClientContext& ctx, int seconds = 30) {
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(seconds));
+}
+
+int run_server(const Options& o) {
+  auto stub = v1::Memory::NewStub(grpc::CreateChannel(o.server, grpc::InsecureChannelCredentials()));
+  const std::string& cmd = o.positional[0];
+  if (cmd == "ingest") {
+    if (o.positional.size() < 2) return std::cerr << kUsage, 2;
+    const auto files = collect_documents(o.positional[1]);
+    if (files.empty()) return std::cerr << "nadine-memory: no documents at " << o.positional[1] << "\n", 1;
+    grpc::ClientContext ctx;
+    deadline(ctx, 600);
+    v1::IngestResponse response;
+    auto writer = stub->IngestKnowledge(&ctx, &response);
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      progress(i, files.size(), files[i].filename().string());
+      v1::Document doc;
+      doc.set_name(files[i].filename().string());
+      doc.set_text(document_to_text(files[i].string(), read_file(files[i])));
+      doc.set_mime_type(mime_type_for(files[i].string()));
+      if (!writer->Write(doc)) break;
+    }
+    writer->WritesDone();
+    auto st = writer->Finish();
+    if (!st.ok()) return rpc_failed(st);
+    progress(files.size(), files.size(), "done");
+    std::cout << response.documents() << " documents, " << response.chunks() << " chunks\n";
+    return 0;
+  }
+  if (cmd == "search") {
+    if (o.positional.size() < 2) return std::cerr << kUsage, 2;
+    v1::RetrieveRequest req;
+    req.set_query(o.positional[1]);
+    req.set_user_id(o.user);
+    req.set_k(o.k);
+    v1::RetrieveResponse r;
+    grpc::ClientContext ctx;
+    deadline(ctx);
+    auto st = stub->Retrieve(&ctx, req, &r);
+    if (!st.ok()) return rpc_failed(st);
+    nlohmann::json j = {{"knowledge", nlohmann::json::array()}, {"episodic", nlohmann::json::array()}, {"elapsed_ms", r.elapsed_ms()}};
+    for (const auto* list : {&r.knowledge(), &r.episodic()}) {
+      for (const auto& p : *list) {
+        nlohmann::json pj = {{"id", p.id()}, {"score", p.score()}, {"source", p.source()}, {"user_id", p.user_id()},
+                             {"start_ns", p.start_time_ns()}, {"end_ns", p.end_time_ns()}, {"text", p.text()}};
+        j[list == &r.knowledge() ? "knowledge" : "episodic"].push_back(pj);
+      }
+    }
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  if (cmd == "list" || cmd == "export") {
+    if (o.positional.size() < 2) return std::cerr << kUsage, 2;
+    v1::ListMemoriesRequest req;
+    req.set_user_id(o.positional[1]);
+    req.set_limit(cmd == "export" ? 100000 : o.limit);
+    v1::ListMemoriesResponse r;
+    grpc::ClientContext ctx;
+    deadline(ctx);
+    auto st = stub->ListMemories(&ctx, req, &r);
+    if (!st.ok()) return rpc_failed(st);
+    nlohmann::json j = {{"user_id", o.positional[1]}, {"total", r.total()}, {"segments", nlohmann::json::array()}};
+    if (cmd == "export") j["partial"] = "segments only: the Memory gRPC API has no export call; run without --server for turns and vectors";
+    for (const auto& s : r.segments()) {
+      nlohmann::json ids = nlohmann::json::array();
+      for (const auto& id : s.turn_ids()) ids.push_back(id);
+      j["segments"].push_back({{"id", s.id()}, {"session_id", s.session_id()}, {"start_ns", s.start_time_ns()},
+                               {"end_ns", s.end_time_ns()}, {"turn_ids", ids}, {"text", s.text()}});
+    }
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  if (cmd == "forget") {
+    if (o.positional.size() < 2) return std::cerr << kUsage, 2;
+    v1::ForgetUserRequest req;
+    req.set_user_id(o.positional[1]);
+    v1::ForgetUserResponse r;
+    grpc::ClientContext ctx;
+    deadline(ctx);
+    auto st = stub->ForgetUser(&ctx, req, &r);
+    if (!st.ok()) return rpc_failed(st);
+    std::cout << "forgot " << o.positional[1] << ": " << r.turns_deleted() << " turns, " << r.segments_deleted() << " memories\n";
+    return 0;
+  }
+  if (cmd == "stats") {
+    v1::StatsResponse r;
+    grpc::ClientContext ctx;
+    deadline(ctx);
+    auto st = stub->Stats(&ctx, v1::StatsRequest(), &r);
+    if (!st.ok()) return rpc_failed(st);
+    std::cout << nlohmann::json{{"users", r.users()}, {"sessions", r.sessions()}, {"turns", r.turns()},
+                                {"segments", r.segments()}, {"knowledge_chunks", r.knowledge_chunks()},
+                                {"documents", r.documents()}, {"embedder", r.embedder()},
+                                {"dimension", r.dimension()}, {"database_bytes", r.database_bytes()}}
+                     .dump(2)
+              << "\n";
+    return 0;
+  }
+  std::cerr << "nadine-memory: unknown command '" << cmd << "'\n" << kUsage;
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  nadine::log::init("nadine-memory", "warn");
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::cerr << a << " needs a value\n" << kUsage;
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    try {
+      if (a == "--config") o.config_file = next();
+      else if (a == "--data-dir") o.data_dir = next();
+      else if (a == "--server") o.server = next();
+      else if (a == "--user") o.user = next();
+      else if (a == "--k") o.k = std::stoi(next());
+      else if (a == "--limit") o.limit = std::stoi(next());
+      else if (a == "--json") o.json = true;
+      else if (a == "-h" || a == "--help") return std::cout << kUsage, 0;
+      else if (a.size() > 1 && a[0] == '-' && a[1] == '-') return std::cerr << "unknown option " << a << "\n" << kUsage, 2;
+      else o.positional.push_back(a);
+    } catch (const std::exception&) {
+      std::cerr << "bad value for " << a << "\n";
+      return 2;
+    }
+  }
+  if (o.positional.empty()) return std::cerr << kUsage, 2;
+  if (o.k < 0 || o.k > 100) return std::cerr << "--k must be in [0, 100]\n", 2;
+  if (!o.server.empty()) return run_server(o);
+  MemoryConfig config;
+  if (!o.config_file.empty()) {
+    try {
+      auto root = nadine::ConfigNode::load_file(o.config_file);
+      auto node = root.child("memory");
+      config = read_memory_config(node);
+    } catch (const nadine::ConfigError& e) {
+      std::cerr << "nadine-memory: " << e.what() << "\n";
+      return 2;
+    }
+  }
+  return run_direct(o, config);
+}
