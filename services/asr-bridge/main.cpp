@@ -1,0 +1,57 @@
+// asr-bridge: sensor/audio_chunk + speech/robot_speech + perception/faces|user_state in,
+// perception/voice_activity + perception/utterance out (see README.md).
+#include <poll.h>
+#include <unistd.h>
+
+#include <iostream>
+#include <string>
+#include <thread>
+
+#include "asr_adapter.h"
+#include "nadine/common/lifecycle.h"
+#include "nadine/common/log.h"
+#include "nadine/dds/service_node.h"
+
+int main(int argc, char** argv) {
+  return nadine::dds::run_service(argc, argv, "asr-bridge", [](nadine::dds::ServiceContext& ctx) {
+    using namespace nadine::asr;
+    const AsrConfig config = read_asr_config(ctx.config().child("asr"));  // ConfigError -> exit 2
+    nadine::log::info("backend {}, vad {}, end of turn after {} ms, self-voice gate {}, direction {} (d = {} m)",
+                      config.backend, config.vad, config.endpoint.end_silence_ms,
+                      config.self_voice.enabled ? "on" : "off", config.direction.enabled ? "on" : "off",
+                      config.direction.mic_spacing_m);
+    if (config.backend == "http") nadine::log::info("http asr at {}", transcription_endpoint(config.http.url));
+    // Utterance ids stay unique across restarts: start time and pid.
+    const std::string prefix = fmt::format("asr-{:x}-{}", nadine::wall_clock_now() / 1'000'000, ::getpid());
+    auto pipeline = AsrPipeline::create(config, prefix);
+    if (!pipeline) {
+      nadine::log::error("cannot start: {}", pipeline.error().describe());
+      return 1;
+    }
+    auto adapter = AsrAdapter::create(ctx.participant(), std::move(pipeline).value(), nadine::SystemClock::instance());
+    if (!adapter) {
+      nadine::log::error("cannot start: {}", adapter.error().message);
+      return 1;
+    }
+    // The text backend takes typed lines on stdin (one utterance each).
+    std::thread typing;
+    if (config.backend == "text") {
+      typing = std::thread([&adapter] {
+        std::string line;
+        while (!nadine::stop_requested()) {
+          pollfd fd{STDIN_FILENO, POLLIN, 0};
+          if (::poll(&fd, 1, 200) <= 0) continue;
+          if (!std::getline(std::cin, line)) return;  // end of input: nothing more to type
+          (*adapter)->type_text(line);
+        }
+      });
+    }
+    ctx.activate();
+    (*adapter)->run_until_stopped();
+    if (typing.joinable()) typing.join();
+    const auto& s = (*adapter)->pipeline().stats();
+    nadine::log::info("stopping: {} chunks, {} missing, {} utterances, {} discarded, {} self-voice, {} backend errors",
+                      s.chunks, s.missing_chunks, s.utterances, s.discarded, s.self_voice, s.backend_errors);
+    return 0;
+  });
+}

@@ -1,0 +1,99 @@
+#include "nadine/asr/asr_config.h"
+
+#include <cstdlib>
+
+namespace nadine::asr {
+
+AsrConfig read_asr_config(ConfigNode n) {
+  AsrConfig c;
+  n.get_choice("backend", c.backend, {"pocketsphinx", "http", "text"});
+  n.get("mic_id", c.mic_id, -1, 65535);
+  n.get("asr_channel", c.asr_channel, -1, 31);
+  n.get_choice("vad", c.vad, {"energy", "webrtc"});
+  n.get("webrtc_likelihood", c.webrtc_likelihood, 0, 3);
+  n.get("partial_interval_ms", c.partial_interval_ms, 0, 10000);
+
+  ConfigNode e = n.child("energy");
+  e.get("start_margin_db", c.energy.start_margin_db, 0, 60);
+  e.get("continue_margin_db", c.energy.continue_margin_db, 0, 60);
+  e.get("min_speech_dbfs", c.energy.min_speech_dbfs, -120, 0);
+  e.get("floor_rise_db_per_s", c.energy.floor_rise_db_per_s, 0, 100);
+  e.get("initial_floor_dbfs", c.energy.initial_floor_dbfs, -120, 0);
+  e.get("lowest_floor_dbfs", c.energy.lowest_floor_dbfs, -120, 0);
+  if (c.energy.continue_margin_db > c.energy.start_margin_db)
+    e.fail("continue_margin_db", "must not exceed start_margin_db");
+  e.finish();
+
+  ConfigNode ep = n.child("endpoint");
+  ep.get("frame_ms", c.endpoint.frame_ms, 10, 30);
+  ep.get("onset_ms", c.endpoint.onset_ms, 10, 2000);
+  ep.get("preroll_ms", c.endpoint.preroll_ms, 0, 2000);
+  ep.get("end_silence_ms", c.endpoint.end_silence_ms, 100, 5000);
+  ep.get("min_utterance_ms", c.endpoint.min_utterance_ms, 0, 5000);
+  ep.get("max_utterance_ms", c.endpoint.max_utterance_ms, 1000, 120000);
+  if (c.endpoint.frame_ms % 10 != 0) ep.fail("frame_ms", "must be 10, 20 or 30");
+  ep.finish();
+
+  ConfigNode sv = n.child("self_voice");
+  sv.get("enabled", c.self_voice.enabled);
+  sv.get("tail_ms", c.self_voice.tail_ms, 0, 5000);
+  sv.get("lead_ms", c.self_voice.lead_ms, 0, 2000);
+  sv.get("max_gate_ms", c.self_voice.max_gate_ms, 1000, 600000);
+  sv.finish();
+
+  ConfigNode d = n.child("direction");
+  d.get("enabled", c.direction.enabled);
+  d.get("left_channel", c.direction.left_channel, 0, 31);
+  d.get("right_channel", c.direction.right_channel, 0, 31);
+  d.get("mic_spacing_m", c.direction.mic_spacing_m, 0.01, 2.0);
+  d.get("speed_of_sound_m_s", c.direction.speed_of_sound_m_s, 300, 400);
+  d.get("min_hz", c.direction.min_hz, 0, 20000);
+  d.get("max_hz", c.direction.max_hz, 100, 24000);
+  d.get("interpolation", c.direction.interpolation, 1, 32);
+  d.get("min_peak_ratio", c.direction.min_peak_ratio, 0, 1000);
+  d.get("offset_deg", c.direction.offset_deg, -180, 180);
+  d.get("flip", c.direction.flip);
+  if (c.direction.left_channel == c.direction.right_channel) d.fail("right_channel", "must differ from left_channel");
+  if (c.direction.min_hz >= c.direction.max_hz) d.fail("max_hz", "must be above min_hz");
+  d.finish();
+
+  ConfigNode a = n.child("attribution");
+  a.get("bearing_tolerance_deg", c.attribution.bearing_tolerance_deg, 0, 180);
+  a.get("faces_timeout_ms", c.attribution.faces_timeout_ms, 0, 60000);
+  a.get("unseen_speaker_id", c.attribution.unseen_speaker_id);
+  a.finish();
+
+  ConfigNode ps = n.child("pocketsphinx");
+  ps.get("model_dir", c.pocketsphinx.model_dir);
+  ps.get("hmm", c.pocketsphinx.hmm);
+  ps.get("lm", c.pocketsphinx.lm);
+  ps.get("dict", c.pocketsphinx.dict);
+  ps.get("jsgf", c.pocketsphinx.jsgf);
+  ps.get("extra_dict", c.pocketsphinx.extra_dict);
+  ps.get("fwdflat", c.pocketsphinx.fwdflat);
+  ps.finish();
+
+  ConfigNode h = n.child("http");
+  h.get("url", c.http.url);
+  h.get("api_key_env", c.http.api_key_env);
+  h.get("model", c.http.model);
+  h.get("language", c.http.language);
+  h.get("prompt", c.http.prompt);
+  h.get_choice("response_format", c.http.response_format, {"json", "verbose_json", "text"});
+  h.get("timeout_ms", c.http.timeout_ms, 100, 120000);
+  h.get("connect_timeout_ms", c.http.connect_timeout_ms, 10, 60000);
+  h.get_choice("fallback", c.http.fallback, {"pocketsphinx", "none"});
+  h.get("fallback_confidence", c.http.fallback_confidence, 0, 1);
+  if (c.http.url.empty()) {
+    const char* env = std::getenv("NADINE_ASR_URL");
+    c.http.url = env && *env ? env : "http://127.0.0.1:8080";
+  }
+  if (c.http.url.rfind("http://", 0) != 0 && c.http.url.rfind("https://", 0) != 0)
+    h.fail("url", "'" + c.http.url + "' is not an http(s) URL");
+  h.finish();
+
+  n.finish();
+  return c;
+}
+
+}  // namespace nadine::asr
