@@ -1,0 +1,243 @@
+// nadine-bench-actuators: (1) frame-in to bytes-out latency of the bridge over real pseudo-terminals,
+// (2) the share of the serial bandwidth the rig takes at 50 Hz, per protocol, at 115200 and 1 Mbaud.
+//   nadine bench actuators [--iterations N] [--json]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <string>
+#include <poll.h>
+#include <unistd.h>
+#include <vector>
+
+#include "nadine/actuator/actuator_bridge.h"
+#include "nadine/actuator/controller_bus.h"
+#include "nadine/actuator_sim/actuator_simulator.h"
+#include "nadine/actuator_sim/pseudo_terminal.h"
+#include "nadine/actuator_sim/simulated_controller.h"
+#include "nadine/common/log.h"
+
+using namespace nadine;
+using namespace nadine::actuator;
+
+namespace {
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(std::ceil(p * v.size())) - 1);
+  return v[i];
+}
+
+std::string rig_path() {
+  if (const char* src = std::getenv("NADINE_SOURCE_DIR")) return std::string(src) + "/configs/robots/nadine_joints.yaml";
+  return NADINE_RIG_FILE;
+}
+
+struct Latency {
+  double p50_write_us, p99_write_us, p50_wire_us, p99_wire_us, max_wire_us;
+  double bytes_per_tick;
+};
+
+// Frame in → tick → termios write → bytes readable on the pty master (the "device" end).
+Latency measure_latency(RigConfig rig, int iterations) {
+  const std::string dir = std::filesystem::temp_directory_path() / ("nadine-bench-actuators-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::vector<std::unique_ptr<actuator_sim::PseudoTerminal>> ptys;
+  for (auto& c : rig.controllers) {
+    c.port = dir + "/" + c.name;
+    c.feedback_hz = 0;  // replies would need a device to answer; this measures the command path
+    c.error_poll_hz = 0;
+    auto pty = actuator_sim::PseudoTerminal::create();
+    if (!pty.ok() || !(*pty)->link(c.port)) throw std::runtime_error("cannot create a pseudo-terminal");
+    ptys.push_back(std::move(*pty));
+  }
+  BridgeConfig config;
+  ActuatorBridge bridge(rig, config, SystemClock::instance());
+  if (!bridge.configure() || !bridge.activate()) throw std::runtime_error("bridge did not start");
+  auto written = [&]() {
+    std::uint64_t n = 0;
+    for (const BusStats& s : bridge.bus_stats()) n += s.bytes_written;
+    return n;
+  };
+  std::uint64_t drained = 0;
+  std::uint8_t buffer[8192];
+  // Blocks in poll() rather than spinning, so the kernel's pty delivery gets the CPU.
+  auto drain_until = [&](std::uint64_t target) {
+    std::vector<pollfd> fds;
+    for (auto& p : ptys) fds.push_back(pollfd{p->master_fd(), POLLIN, 0});
+    while (drained < target) {
+      if (::poll(fds.data(), fds.size(), 100) <= 0) continue;
+      for (std::size_t k = 0; k < fds.size(); ++k) {
+        if (!(fds[k].revents & POLLIN)) continue;
+        auto n = ptys[k]->read(buffer, sizeof buffer, 0);
+        if (n.ok()) drained += *n;
+      }
+    }
+  };
+  drain_until(written());
+  std::vector<double> write_us, wire_us;
+  std::uint64_t bytes = 0;
+  std::uint64_t seq = 0;
+  for (int i = 0; i < iterations + 50; ++i) {
+    AnimationFrame frame{++seq, SystemClock::instance().now(), {}};
+    for (const JointConfig& j : rig.joints) frame.channels.push_back({j.name, 0.5 * std::sin(0.05 * i + j.address)});
+    const std::uint64_t before = written();
+    const auto t0 = std::chrono::steady_clock::now();
+    bridge.on_frame(frame);
+    (void)bridge.tick();
+    const auto t1 = std::chrono::steady_clock::now();
+    drain_until(written());
+    const auto t2 = std::chrono::steady_clock::now();
+    if (i < 50) continue;  // warm-up
+    write_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    wire_us.push_back(std::chrono::duration<double, std::micro>(t2 - t0).count());
+    bytes += written() - before;
+  }
+  bridge.shutdown();
+  ptys.clear();
+  std::filesystem::remove_all(dir);
+  return {percentile(write_us, 0.5), percentile(write_us, 0.99), percentile(wire_us, 0.5), percentile(wire_us, 0.99),
+          *std::max_element(wire_us.begin(), wire_us.end()), static_cast<double>(bytes) / iterations};
+}
+
+struct Bandwidth {
+  std::string name;
+  int joints = 0;
+  double command_bytes = 0;   // per tick
+  double feedback_bytes = 0;  // per second: requests + replies (replies from the simulated device)
+  double bytes_per_s(double hz) const { return command_bytes * hz + feedback_bytes; }
+  double share(double hz, int baud) const { return bytes_per_s(hz) * 10.0 / baud; }  // 8N1
+};
+
+// Bytes one controller of `rig` needs: commands every tick, feedback and error polls at their rates.
+Bandwidth bandwidth_of(const RigConfig& rig, int controller, const std::string& name) {
+  auto bus = ControllerBus::create(rig, controller);
+  auto device = actuator_sim::SimulatedController::create(rig, controller, actuator_sim::ServoParams{});
+  std::vector<JointCommand> commands(rig.joints.size());
+  for (std::size_t i = 0; i < rig.joints.size(); ++i) {
+    commands[i].powered = true;
+    commands[i].device = rig.joints[i].to_device(0.3);
+  }
+  Bytes setup, on, tick, feedback, errors, reply;
+  bus->encode_setup(setup);
+  bus->encode_power(true, on);
+  device->receive(setup, reply);
+  device->receive(on, reply);
+  bus->encode_commands(commands, tick);
+  reply.clear();
+  device->receive(tick, reply);
+  const double tick_bytes = static_cast<double>(tick.size() + reply.size());
+  bus->encode_feedback_request(feedback);
+  reply.clear();
+  device->receive(feedback, reply);
+  const double feedback_bytes = static_cast<double>(feedback.size() + reply.size());
+  bus->encode_error_request(errors);
+  reply.clear();
+  device->receive(errors, reply);
+  const double error_bytes = static_cast<double>(errors.size() + reply.size());
+  const ControllerConfig& c = rig.controllers[static_cast<std::size_t>(controller)];
+  Bandwidth b;
+  b.name = name;
+  b.joints = static_cast<int>(bus->joints().size());
+  b.command_bytes = tick_bytes;
+  b.feedback_bytes = feedback_bytes * c.feedback_hz + error_bytes * c.error_poll_hz;
+  return b;
+}
+
+// The whole rig's 21 joints moved onto one controller of the given protocol.
+RigConfig single_bus(const RigConfig& rig, Protocol protocol, bool multiple_targets) {
+  RigConfig out = rig;
+  out.controllers.assign(1, ControllerConfig{});
+  ControllerConfig& c = out.controllers[0];
+  c.name = to_string(protocol);
+  c.protocol = protocol;
+  c.port = "/dev/null";
+  c.multiple_targets = multiple_targets;
+  c.feedback_hz = 10;
+  c.error_poll_hz = 1;
+  int address = protocol == Protocol::kDynamixel ? 1 : 0;
+  for (JointConfig& j : out.joints) {
+    j.controller = 0;
+    j.bus = c.name;
+    j.address = address++;
+    if (protocol == Protocol::kMaestro) j.neutral = 1500, j.min = 1000, j.max = 2000;
+    if (protocol == Protocol::kDynamixel) j.neutral = 2048, j.min = 1024, j.max = 3072;
+    if (protocol == Protocol::kFramed) j.neutral = 0, j.min = -3000, j.max = 3000;
+    if (j.normalised_min == 0) j.neutral = j.inverted ? j.max : j.min;
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  log::init("bench-actuators", "warn");
+  int iterations = 5000;
+  bool json = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--iterations" && i + 1 < argc) iterations = std::max(100, std::atoi(argv[++i]));
+    else if (a == "--json") json = true;
+    else {
+      std::cerr << "usage: nadine-bench-actuators [--iterations N] [--json]\n";
+      return 2;
+    }
+  }
+  RigConfig rig;
+  try {
+    rig = load_rig_file(rig_path());
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+    return 1;
+  }
+  Latency lat{};
+  try {
+    lat = measure_latency(rig, iterations);
+  } catch (const std::exception& e) {
+    std::cerr << "latency: " << e.what() << "\n";
+    return 1;
+  }
+
+  std::vector<Bandwidth> rows;
+  for (std::size_t c = 0; c < rig.controllers.size(); ++c) {
+    rows.push_back(bandwidth_of(rig, static_cast<int>(c),
+                                "nadine rig: " + rig.controllers[c].name + " (" + to_string(rig.controllers[c].protocol) + ")"));
+  }
+  rows.push_back(bandwidth_of(single_bus(rig, Protocol::kMaestro, false), 0, "21 joints, maestro set target"));
+  rows.push_back(bandwidth_of(single_bus(rig, Protocol::kMaestro, true), 0, "21 joints, maestro multiple targets"));
+  rows.push_back(bandwidth_of(single_bus(rig, Protocol::kDynamixel, false), 0, "21 joints, dynamixel sync write"));
+  rows.push_back(bandwidth_of(single_bus(rig, Protocol::kFramed, false), 0, "21 joints, framed set targets"));
+
+  const double hz = 50.0;
+  if (json) {
+    std::printf("{\"iterations\":%d,\"latency_us\":{\"frame_to_write_p50\":%.1f,\"frame_to_write_p99\":%.1f,"
+                "\"frame_to_wire_p50\":%.1f,\"frame_to_wire_p99\":%.1f,\"frame_to_wire_max\":%.1f},"
+                "\"bytes_per_tick\":%.1f,\"bandwidth\":[",
+                iterations, lat.p50_write_us, lat.p99_write_us, lat.p50_wire_us, lat.p99_wire_us, lat.max_wire_us,
+                lat.bytes_per_tick);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const Bandwidth& b = rows[i];
+      std::printf("%s{\"bus\":\"%s\",\"joints\":%d,\"command_bytes_per_tick\":%.0f,\"feedback_bytes_per_s\":%.0f,"
+                  "\"share_115200\":%.4f,\"share_1000000\":%.4f}",
+                  i ? "," : "", b.name.c_str(), b.joints, b.command_bytes, b.feedback_bytes, b.share(hz, 115200),
+                  b.share(hz, 1000000));
+    }
+    std::printf("]}\n");
+    return 0;
+  }
+  std::printf("actuator bridge latency over pseudo-terminals, %d frames of %zu channels (%.0f bytes per tick)\n",
+              iterations, rig.joints.size(), lat.bytes_per_tick);
+  std::printf("  frame in -> write() returned     p50 %7.1f us   p99 %7.1f us\n", lat.p50_write_us, lat.p99_write_us);
+  std::printf("  frame in -> bytes at device end  p50 %7.1f us   p99 %7.1f us   max %7.1f us   (goal p99 < 1000 us)\n",
+              lat.p50_wire_us, lat.p99_wire_us, lat.max_wire_us);
+  std::printf("\nserial bandwidth at %.0f Hz (8N1 = 10 bits/byte; feedback 10 Hz + error poll 1 Hz incl. replies)\n", hz);
+  std::printf("  %-42s %6s %10s %12s %10s %10s\n", "bus", "joints", "cmd B/tick", "feedback B/s", "115200", "1 Mbaud");
+  for (const Bandwidth& b : rows) {
+    std::printf("  %-42s %6d %10.0f %12.0f %9.1f%% %9.1f%%\n", b.name.c_str(), b.joints, b.command_bytes,
+                b.feedback_bytes, 100 * b.share(hz, 115200), 100 * b.share(hz, 1000000));
+  }
+  return 0;
+}

@@ -1,0 +1,111 @@
+#pragma once
+// The actuator bridge: lifecycle (after ros2_control), one MotionSupervisor for the limits and the
+// watchdogs, one ControllerBus + SerialLink per controller. tick() runs on the bridge's own timer:
+// service the links (reconnect with back-off, read replies), limit, encode, write. Frames and
+// e-stops may arrive from other threads; every public call is serialised by one mutex.
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "nadine/actuator/controller_bus.h"
+#include "nadine/actuator/motion_supervisor.h"
+#include "nadine/actuator/rig_config.h"
+#include "nadine/actuator/serial_port.h"
+#include "nadine/common/clock.h"
+#include "nadine/common/lifecycle.h"
+#include "nadine/common/result.h"
+
+namespace nadine::actuator {
+
+// control/actuator_state
+struct JointState {
+  std::string name;
+  double target = 0.0;     // normalised target after clamping
+  double commanded = 0.0;  // normalised limited command sent
+  double measured = 0.0;   // normalised read-back, NaN when the controller reports none
+  bool limited = false;
+};
+
+struct ActuatorState {
+  Nanos stamp = 0;
+  std::vector<JointState> joints;
+  std::vector<std::string> faults;
+  LifecycleState lifecycle = LifecycleState::kUnconfigured;
+  MotionMode mode = MotionMode::kOff;
+};
+
+struct BusStats {
+  std::string controller;
+  bool connected = false;
+  std::uint64_t bytes_written = 0;
+  std::uint64_t writes = 0;
+  std::uint64_t write_errors = 0;
+  std::uint64_t reconnects = 0;
+  std::uint64_t bytes_read = 0;
+};
+
+using LinkFactory = std::function<std::unique_ptr<SerialLink>(const ControllerConfig&)>;
+// Termios ports on each controller's `port` path.
+LinkFactory termios_link_factory();
+
+class ActuatorBridge {
+ public:
+  ActuatorBridge(RigConfig rig, BridgeConfig config, const Clock& clock, LinkFactory links = termios_link_factory());
+  ~ActuatorBridge();
+
+  // UNCONFIGURED → INACTIVE: opens the ports and programs the device limits. A port that is not
+  // there yet is not an error: it is retried with back-off and reported as a fault.
+  Status configure();
+  // INACTIVE → ACTIVE: power on, ramp to neutral.
+  Status activate();
+  // ACTIVE → INACTIVE once the joints reach the safe pose (tick() finishes it).
+  Status deactivate();
+  // Any state → FINALIZED: power off, close the ports.
+  void shutdown();
+
+  void on_frame(const AnimationFrame& frame);
+  void on_estop(const EmergencyStop& estop);
+  bool enable_motion();
+
+  // One control tick; returns the state to publish.
+  ActuatorState tick();
+
+  LifecycleState state() const;
+  std::vector<BusStats> bus_stats() const;
+  SupervisorStats supervisor_stats() const;
+  const RigConfig& rig() const { return rig_; }
+  const BridgeConfig& config() const { return config_; }
+
+ private:
+  struct Bus {
+    std::unique_ptr<ControllerBus> codec;
+    std::unique_ptr<SerialLink> link;
+    bool set_up = false;     // device layer programmed since the last (re)connect
+    int powered = -1;        // last power state sent: -1 unknown, 0 off, 1 on
+    Nanos next_retry = 0;
+    Nanos backoff = 0;
+    Nanos next_feedback = 0;
+    Nanos next_error_poll = 0;
+    std::string last_error;
+    BusStats stats;
+  };
+
+  void service_link(Bus& bus, Nanos now);
+  void write_bus(Bus& bus, const std::vector<JointCommand>& commands, Nanos now);
+  bool send(Bus& bus, const Bytes& bytes, Nanos now);
+  ActuatorState snapshot(const std::vector<JointCommand>& commands, Nanos now) const;
+
+  RigConfig rig_;
+  BridgeConfig config_;
+  const Clock& clock_;
+  LinkFactory link_factory_;
+  mutable std::mutex mutex_;
+  MotionSupervisor supervisor_;
+  std::vector<Bus> buses_;
+  LifecycleState state_ = LifecycleState::kUnconfigured;
+  Bytes scratch_;
+};
+
+}  // namespace nadine::actuator

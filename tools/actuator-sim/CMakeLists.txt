@@ -1,0 +1,24 @@
+# actuator-sim: the swap-in robot on pseudo-terminals (Maestro, DYNAMIXEL 2.0, Nadine framed
+# protocol), rate-limited first-order servos, recorded trajectories. See README.md.
+nadine_library(nadine_actuator_sim
+  SOURCES
+    src/servo_model.cpp
+    src/pseudo_terminal.cpp
+    src/simulated_controller.cpp
+    src/actuator_simulator.cpp
+  DEPS nadine_actuator)
+
+if(TARGET nadine_dds)
+  # Publishes the simulated joint state on DDS (sim/actuator_state).
+  nadine_executable(actuator-sim SOURCES src/main.cpp src/sim_state_publisher.cpp DEPS nadine_actuator_sim nadine_dds)
+  target_compile_definitions(actuator-sim PRIVATE NADINE_SIM_WITH_DDS=1)
+else()
+  nadine_executable(actuator-sim SOURCES src/main.cpp DEPS nadine_actuator_sim)
+endif()
+
+nadine_unit_test(actuator_sim_test
+  SOURCES
+    test/servo_model_test.cpp
+    test/simulated_controller_test.cpp
+    test/bridge_pty_test.cpp
+  DEPS nadine_actuator_sim)

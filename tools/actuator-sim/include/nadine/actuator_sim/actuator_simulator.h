@@ -1,0 +1,78 @@
+#pragma once
+// The swap-in robot: one pseudo-terminal and one simulated controller per controller of the rig,
+// servos stepped at a fixed rate on an injected clock, every sample recorded (CSV or JSON lines),
+// and the simulated joint state available to the caller (the DDS publisher in the executable).
+#include <cstdint>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "nadine/actuator/rig_config.h"
+#include "nadine/actuator_sim/pseudo_terminal.h"
+#include "nadine/actuator_sim/simulated_controller.h"
+#include "nadine/common/clock.h"
+#include "nadine/common/result.h"
+
+namespace nadine::actuator_sim {
+
+struct SimulatorConfig {
+  double rate_hz = 200.0;          // servo integration and recording rate
+  ServoParams servo{0.04, 12.0, 0.0, 0.0};  // max_rate in normalised units/s
+  std::string record_path;         // "" = no recording; *.jsonl = JSON lines, else CSV
+  bool link_ports = true;          // symlink each controller's `port` path to its pty slave
+};
+
+struct SimJointState {
+  std::string name;
+  std::string controller;
+  double device_target = 0.0;
+  double output = 0.0;
+  double position = 0.0;       // device units
+  double normalised = 0.0;     // position mapped back to the normalised range
+  bool powered = false;
+  std::uint64_t violations = 0;
+};
+
+class ActuatorSimulator {
+ public:
+  static Result<std::unique_ptr<ActuatorSimulator>> create(actuator::RigConfig rig, SimulatorConfig config,
+                                                           const Clock& clock);
+  ~ActuatorSimulator();
+
+  // The slave path of each controller's pty, in rig order.
+  std::vector<std::string> slave_paths() const;
+
+  // Reads everything the bridge sent (waiting up to timeout_ms for the first byte on any port),
+  // decodes it and writes the replies. Returns the bytes received.
+  std::size_t poll(int timeout_ms);
+  // Advances the simulation to the clock's now in fixed steps, recording each step.
+  void advance();
+
+  std::vector<SimJointState> joint_states() const;
+  std::uint64_t bytes_received() const;
+  std::uint64_t rejected_packets() const;
+  std::uint64_t violations() const;
+  const std::vector<std::unique_ptr<SimulatedController>>& controllers() const { return controllers_; }
+  const actuator::RigConfig& rig() const { return rig_; }
+  std::uint64_t samples_recorded() const { return samples_; }
+  void flush();
+
+ private:
+  ActuatorSimulator(actuator::RigConfig rig, SimulatorConfig config, const Clock& clock);
+  void record(double t);
+
+  actuator::RigConfig rig_;
+  SimulatorConfig config_;
+  const Clock& clock_;
+  std::vector<std::unique_ptr<PseudoTerminal>> ptys_;
+  std::vector<std::unique_ptr<SimulatedController>> controllers_;
+  Nanos start_ = 0;
+  Nanos simulated_until_ = 0;
+  Nanos step_ = 0;
+  std::ofstream record_;
+  bool jsonl_ = false;
+  std::uint64_t samples_ = 0;
+};
+
+}  // namespace nadine::actuator_sim
