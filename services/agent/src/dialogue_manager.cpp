@@ -39,6 +39,7 @@ std::string user_line_of(const std::string& memory, const std::string& name, con
   }
   parts.push_back(trim(current));
   for (const auto& p : parts) {
+    if (p.empty() || p.front() == '[') continue;  // the window's date header
     const auto colon = p.find(':');
     if (colon == std::string::npos || colon > 32) continue;
     const std::string speaker = trim(p.substr(0, colon));
@@ -124,8 +125,14 @@ void DialogueManager::on_user_state(const UserInfo& user) {
     std::lock_guard lock(mutex_);
     changes = sessions_.on_user_state(user);
   }
-  for (const auto& c : changes) {
-    if (c.kind == SessionManager::Change::Kind::kStarted) greet(sessions_.user(c.session.user_id), c.returning, c.session);
+  for (auto c : changes) {
+    if (c.kind != SessionManager::Change::Kind::kStarted) continue;
+    {
+      // Someone whose name the robot was told is returning, whatever perception says.
+      std::lock_guard lock(mutex_);
+      if (!names_.name_of(c.session.user_id).empty()) c.returning = true;
+    }
+    greet(sessions_.user(c.session.user_id), c.returning, c.session);
   }
   end_sessions(changes);
 }

@@ -55,6 +55,7 @@ class GrpcLlm final : public LlmPort {
     }
     if (request.temperature >= 0) req.mutable_sampling()->set_temperature(request.temperature);
     if (request.max_tokens > 0) req.mutable_sampling()->set_max_tokens(request.max_tokens);
+    for (const auto& stop : request.stop) req.mutable_sampling()->add_stop(stop);
     grpc::ClientContext context;
     rpc::set_deadline(context, timeout);
     // Barge-in: a watcher cancels the call, which aborts the gateway's upstream request.

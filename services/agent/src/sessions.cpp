@@ -98,7 +98,12 @@ std::vector<SessionManager::Change> SessionManager::on_user_state(const UserInfo
   if (user.present) {
     gone_since_.erase(user.user_id);
     if (!has_session(user.user_id)) {
-      if (user.is_new) known_before_[user.user_id] = false;
+      // Perception knows whom it saw before (its gallery survives restarts): not new = returning.
+      if (user.is_new) {
+        known_before_[user.user_id] = false;
+      } else {
+        known_before_[user.user_id] = true;
+      }
       session_for(user.user_id, &changes);
     }
   } else if (has_session(user.user_id) && !gone_since_.count(user.user_id)) {

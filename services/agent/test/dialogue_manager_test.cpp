@@ -251,7 +251,7 @@ TEST_CASE("a user's name told in one session greets them in the next, with a mem
   bool ended = false;
   for (const auto& t : rig.sink.turns) ended |= t.session_end;
   CHECK(ended);
-  rig.memory.episodic["u-7"] = {{"seg-1", "Mei: My name is Mei and I grow tomatoes / Nadine: Nice to meet you, Mei.", "s1", 1, 0, 0}};
+  rig.memory.episodic["u-7"] = {{"seg-1", "[2026-12-13T03:50:00Z Sunday 13 December 2026]\nu-7: My name is Mei and I grow tomatoes\nNadine: Nice to meet you, Mei.", "s1", 1, 0, 0}};
   rig.sink.segments.clear();
   rig.agent->on_user_state({"u-7", "", true, false, "happiness", 0.8, true});
   CHECK(has(rig.sink.spoken(), "Welcome back, Mei!"));

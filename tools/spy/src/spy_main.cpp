@@ -1,5 +1,6 @@
 // nadine-spy (run as `nadine spy ...`): list | echo TOPIC | hz TOPIC | record FILE | replay FILE.
 // Built on Cyclone DDS while the services use Fast DDS: every trace crosses vendors.
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
