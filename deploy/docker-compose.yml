@@ -58,5 +58,9 @@ services:
     <<: *nadine
     entrypoint: ["/opt/nadine/bin/asr-bridge", "--config", "/opt/nadine/configs/default.yaml"]
 
+  dashboard:
+    <<: *nadine
+    entrypoint: ["/opt/nadine/bin/dashboard", "--config", "/opt/nadine/configs/default.yaml"]
+
 volumes:
   nadine-data:

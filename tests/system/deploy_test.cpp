@@ -51,3 +51,26 @@ TEST_CASE("every compose service runs a built executable with a config it accept
 TEST_CASE("the default robot config names only known sections") {
   CHECK_NOTHROW(nadine::load_robot_config(std::string(NADINE_SOURCE_DIR) + "/configs/default.yaml"));
 }
+
+TEST_CASE("each service's config.yaml is the section configs/default.yaml carries") {
+  // services/<name>/config.yaml documents a service's section beside its code; the robot's
+  // config must hold the same section, so the two cannot drift apart.
+  const YAML::Node robot = YAML::LoadFile(std::string(NADINE_SOURCE_DIR) + "/configs/default.yaml");
+  int compared = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(NADINE_SOURCE_DIR) / "services")) {
+    const fs::path file = entry.path() / "config.yaml";
+    if (!fs::exists(file)) continue;
+    const YAML::Node own = YAML::LoadFile(file.string());
+    for (const auto& section : own) {
+      const std::string name = section.first.as<std::string>();
+      INFO(file.string() << ": section " << name);
+      REQUIRE(robot[name]);
+      YAML::Emitter a, b;
+      a << section.second;
+      b << robot[name];
+      CHECK(std::string(a.c_str()) == std::string(b.c_str()));
+      ++compared;
+    }
+  }
+  CHECK(compared >= 10);
+}
