@@ -1,0 +1,53 @@
+#pragma once
+// Runs nadine-demo (built beside the services in NADINE_BIN_DIR) as a child on this test's DDS
+// domain and returns its exit code and output, for the whole-mesh scenario tests.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace nadine::system_test {
+
+struct DemoRun {
+  int exit_code = -1;
+  std::string output;
+};
+
+inline std::string bin_dir() {
+  const char* dir = std::getenv("NADINE_BIN_DIR");
+  return dir ? dir : std::string(NADINE_BINARY_DIR) + "/bin";
+}
+
+inline std::string domain() {
+  const char* d = std::getenv("NADINE_DOMAIN");
+  return d ? d : "42";
+}
+
+// `env` is a prefix of VAR=value assignments ("" for none); args are appended to the demo's.
+inline DemoRun run_demo(const std::vector<std::string>& args, const std::string& env = "") {
+  std::string cmd = env + " " + bin_dir() + "/nadine-demo --text --domain " + domain() + " --bin-dir " + bin_dir() +
+                    " --config " + NADINE_SOURCE_DIR + "/configs/demo/robot.yaml --knowledge " + NADINE_SOURCE_DIR +
+                    "/configs/knowledge";
+  for (const auto& a : args) cmd += " '" + a + "'";
+  cmd += " 2>&1";
+  DemoRun run;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return run;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof(buf), pipe)) run.output.append(buf, n);
+  const int status = pclose(pipe);
+  run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return run;
+}
+
+inline std::string scenario(const std::string& name) { return std::string(NADINE_SOURCE_DIR) + "/configs/demo/" + name; }
+
+inline std::string fresh_dir(const std::string& tag) {
+  std::string tmpl = (std::filesystem::temp_directory_path() / ("nadine-" + tag + "-XXXXXX")).string();
+  return mkdtemp(tmpl.data()) ? tmpl : std::string();
+}
+
+}  // namespace nadine::system_test

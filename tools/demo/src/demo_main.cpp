@@ -1,0 +1,600 @@
+// nadine-demo (`nadine demo [--text]`): starts the whole mesh offline as supervised children,
+// ingests the demo knowledge base, then plays configs/demo/scenario.yaml as "the world" (people
+// arriving, speaking, leaving) and checks every reply against the step's expectations.
+// Exit code 0 only when every step held. With --chaos each say-step is preceded by a SIGKILL of
+// the next service in turn; the step runs only once the supervisor restarted it and its heartbeat
+// is active again, and at the end every user turn must be in the memory store's data
+// (`nadine-memory --data-dir <data>/memory export USER`).
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <random>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "nadine/cli/supervisor.h"
+#include "nadine/common/clock.h"
+#include "nadine/common/lifecycle.h"
+#include "nadine/dds/endpoint.h"
+#include "nadine/dds/environment.h"
+#include "scenario.h"
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using nadine::demo::Scenario;
+using nadine::demo::Step;
+using nadine::demo::StepKind;
+using SteadyClock = std::chrono::steady_clock;
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: nadine-demo [--text] [--keep-running] [--chaos] [--config FILE] [--scenario FILE]
+                   [--knowledge DIR] [--domain N] [--bin-dir DIR] [--data-dir DIR]
+  --text          the person types (perception/utterance); the default audio path is not wired yet
+                  and falls back to text with a notice
+  --keep-running  leave the mesh up after the scenario (talk to it with `nadine chat`); Ctrl-C stops
+  --chaos         before each spoken step SIGKILL the next service in turn and wait for its restart;
+                  at the end every user turn must be in the memory store (nadine-memory export)
+  --config        robot config (default configs/demo/robot.yaml); robot.data_dir is replaced by a
+                  fresh directory unless --data-dir is given
+  --data-dir      keep the robot's data here (reusing it makes the people known already)
+Service output goes to <data-dir>/services.log.
+)";
+
+// Executables launched by the supervisor that publish no heartbeat (not run_service programs).
+const std::set<std::string> kNoHeartbeat = {"actuator-sim"};
+
+struct Options {
+  bool text = false;
+  bool keep_running = false;
+  bool chaos = false;
+  std::string config;
+  std::string scenario;
+  std::string knowledge;
+  std::string bin_dir;
+  std::string data_dir;
+  int domain = -1;
+};
+
+fs::path source_dir() {
+  // Run from a checkout (cwd) when configs/demo is there, else the tree this was built from.
+  if (fs::exists("configs/demo/robot.yaml")) return fs::current_path();
+  return NADINE_SOURCE_DIR;
+}
+
+fs::path self_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::current_path() : exe.parent_path();
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// Runs argv to completion, returns (exit code, stdout+stderr).
+std::pair<int, std::string> run_capture(const std::vector<std::string>& argv) {
+  std::string cmd;
+  for (const auto& a : argv) cmd += shell_quote(a) + " ";
+  cmd += "2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) return {-1, "popen failed"};
+  std::string out;
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof(buf), pipe)) out.append(buf, n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+std::string new_id(const std::string& prefix) {
+  static std::mt19937_64 rng(static_cast<std::uint64_t>(nadine::wall_clock_now()) ^ static_cast<std::uint64_t>(getpid()));
+  std::ostringstream s;
+  s << prefix << std::hex << (rng() & 0xffffffffffULL);
+  return s.str();
+}
+
+double ms_since(SteadyClock::time_point t) {
+  return std::chrono::duration<double, std::milli>(SteadyClock::now() - t).count();
+}
+
+// Heartbeats of the mesh, by service name.
+class HeartbeatBoard {
+ public:
+  struct Beat {
+    std::uint8_t state = 0;
+    std::uint32_t pid = 0;
+  };
+  void on(const nadine::Heartbeat& hb) {
+    std::lock_guard lock(mutex_);
+    beats_[hb.service().to_string()] = {hb.state(), hb.pid()};
+    changed_.notify_all();
+  }
+  // Waits until every name has an active heartbeat (from a process other than `not_pid` when set).
+  bool wait_active(const std::vector<std::string>& names, std::chrono::milliseconds timeout, std::uint32_t not_pid = 0,
+                   std::vector<std::string>* missing = nullptr) {
+    std::unique_lock lock(mutex_);
+    auto all = [&] {
+      for (const auto& n : names) {
+        auto it = beats_.find(n);
+        if (it == beats_.end() || it->second.state != static_cast<std::uint8_t>(nadine::LifecycleState::kActive)) return false;
+        if (not_pid != 0 && it->second.pid == not_pid) return false;
+      }
+      return true;
+    };
+    const bool ok = changed_.wait_for(lock, timeout, all);
+    if (!ok && missing) {
+      for (const auto& n : names) {
+        auto it = beats_.find(n);
+        if (it == beats_.end() || it->second.state != static_cast<std::uint8_t>(nadine::LifecycleState::kActive)) missing->push_back(n);
+      }
+    }
+    return ok;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::map<std::string, Beat> beats_;
+};
+
+// The robot's reply to one step, assembled from its segments.
+struct Reply {
+  bool complete = false;
+  std::string text;
+  std::string emotion;
+  float intensity = 0;
+  std::string category;
+  std::vector<std::string> tools;
+  std::vector<std::string> tool_errors;
+  double first_segment_ms = -1;  // from the step's start, measured here
+  double done_ms = -1;
+  float agent_total_ms = 0;
+  float agent_first_token_ms = 0;
+  std::string retrieved_json;
+};
+
+Reply collect_reply(nadine::dds::Subscriber<nadine::RobotResponse>& responses, const std::string& user,
+                    const std::string& utterance_id, SteadyClock::time_point start, std::chrono::milliseconds timeout) {
+  Reply reply;
+  const auto end = start + timeout;
+  std::string response_id;
+  while (SteadyClock::now() < end) {
+    auto r = responses.wait_next(50ms);
+    if (!r) continue;
+    if (r->user_id().to_string() != user) continue;
+    if (!utterance_id.empty() && r->utterance_id() != utterance_id) continue;
+    if (!response_id.empty() && r->response_id() != response_id) continue;
+    response_id = r->response_id();
+    if (reply.first_segment_ms < 0) reply.first_segment_ms = ms_since(start);
+    if (!reply.text.empty() && !r->text().empty()) reply.text += " ";
+    reply.text += r->text();
+    if (r->is_last_segment()) {
+      reply.complete = true;
+      reply.done_ms = ms_since(start);
+      reply.emotion = r->appraisal().emotion().to_string();
+      reply.intensity = r->appraisal().intensity();
+      reply.category = r->category().to_string();
+      for (const auto& t : r->tool_calls()) {
+        reply.tools.push_back(t.name());
+        reply.tool_errors.push_back(t.error());
+      }
+      reply.agent_total_ms = r->timings().total_ms();
+      reply.agent_first_token_ms = r->timings().first_token_ms();
+      reply.retrieved_json = r->retrieved_json();
+      break;
+    }
+  }
+  return reply;
+}
+
+nadine::UserState presence(const std::string& user, bool present) {
+  nadine::UserState s;
+  s.user_id(user);
+  s.present(present);
+  s.is_new(false);
+  s.emotion("neutral");
+  s.emotion_confidence(0.0f);
+  s.last_seen(nadine::wall_clock_now());
+  s.is_active_user(present);
+  s.stamp(nadine::SystemClock::instance().now());
+  return s;
+}
+
+nadine::Utterance utterance(const std::string& user, const std::string& text) {
+  nadine::Utterance u;
+  u.utterance_id(new_id("demo-"));
+  u.user_id(user);
+  u.text(text);
+  u.confidence(1.0f);
+  const nadine::Nanos now = nadine::SystemClock::instance().now();
+  u.start(now);
+  u.end(now);
+  u.is_final(true);
+  u.stamp(now);
+  return u;
+}
+
+int run(const Options& opt) {
+  const fs::path src = source_dir();
+  const fs::path config_path = opt.config.empty() ? src / "configs/demo/robot.yaml" : fs::path(opt.config);
+  const fs::path scenario_path = opt.scenario.empty() ? src / "configs/demo/scenario.yaml" : fs::path(opt.scenario);
+  const fs::path knowledge = opt.knowledge.empty() ? src / "configs/knowledge" : fs::path(opt.knowledge);
+  const fs::path bin_dir = opt.bin_dir.empty() ? self_dir() : fs::path(opt.bin_dir);
+
+  auto scenario = nadine::demo::load_scenario(scenario_path.string());
+  if (!scenario) {
+    std::fprintf(stderr, "nadine-demo: %s\n", scenario.error().message.c_str());
+    return 2;
+  }
+
+  // The robot config, with a data directory of its own so that the first meeting is a first one.
+  YAML::Node robot_yaml;
+  try {
+    robot_yaml = YAML::LoadFile(config_path.string());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "nadine-demo: %s: %s\n", config_path.c_str(), e.what());
+    return 2;
+  }
+  fs::path data_dir;
+  if (!opt.data_dir.empty()) {
+    data_dir = fs::absolute(opt.data_dir);
+    fs::create_directories(data_dir);
+  } else {
+    std::string tmpl = (fs::temp_directory_path() / "nadine-demo-XXXXXX").string();
+    if (!mkdtemp(tmpl.data())) {
+      std::perror("nadine-demo: mkdtemp");
+      return 1;
+    }
+    data_dir = tmpl;
+  }
+  robot_yaml["robot"]["data_dir"] = data_dir.string();
+  int domain = opt.domain;
+  if (domain < 0) domain = nadine::dds::resolve_domain_id(robot_yaml["robot"]["domain"] ? robot_yaml["robot"]["domain"].as<int>() : 0);
+  robot_yaml["robot"]["domain"] = domain;
+  const fs::path runtime_config = data_dir / "robot.yaml";
+  {
+    std::ofstream out(runtime_config);
+    out << "# written by nadine-demo from " << config_path.string() << "\n" << robot_yaml << "\n";
+  }
+  const std::string memory_addr = robot_yaml["memory"] && robot_yaml["memory"]["listen"]
+                                      ? robot_yaml["memory"]["listen"].as<std::string>()
+                                      : std::string("127.0.0.1:50053");
+
+  // The memory store's own data (SQLite, read directly: turns and segments, whatever the server
+  // has or has not segmented yet).
+  fs::path memory_dir = data_dir / "memory";
+  if (robot_yaml["memory"] && robot_yaml["memory"]["data_dir"]) {
+    const fs::path configured = robot_yaml["memory"]["data_dir"].as<std::string>();
+    memory_dir = configured.is_absolute() ? configured : data_dir / configured;
+  }
+  auto memory_of = [&](const std::string& user) {
+    return run_capture({(bin_dir / "nadine-memory").string(), "--data-dir", memory_dir.string(), "export", user});
+  };
+
+  // Children.
+  std::vector<nadine::cli::ChildSpec> children;
+  std::vector<std::string> heartbeat_names;
+  for (const auto& item : robot_yaml["services"]["launch"]) {
+    nadine::cli::ChildSpec spec;
+    std::vector<std::string> extra;
+    if (item.IsScalar()) {
+      spec.name = item.as<std::string>();
+    } else {
+      spec.name = item["name"].as<std::string>();
+      if (item["args"]) extra = item["args"].as<std::vector<std::string>>();
+      if (item["restart"]) spec.restart = item["restart"].as<bool>();
+    }
+    if (opt.text && (spec.name == "asr-bridge" || spec.name == "sensor-gateway" || spec.name == "vision")) continue;
+    const fs::path exe = bin_dir / spec.name;
+    if (!fs::exists(exe)) {
+      std::printf("(%s is not built in %s; skipped)\n", spec.name.c_str(), bin_dir.c_str());
+      continue;
+    }
+    // actuator-sim is a plain program (no robot config): it takes the domain only.
+    if (kNoHeartbeat.count(spec.name)) spec.argv = {exe.string(), "--domain", std::to_string(domain)};
+    else spec.argv = {exe.string(), "--config", runtime_config.string(), "--domain", std::to_string(domain)};
+    spec.argv.insert(spec.argv.end(), extra.begin(), extra.end());
+    if (!kNoHeartbeat.count(spec.name)) heartbeat_names.push_back(spec.name);
+    children.push_back(std::move(spec));
+  }
+  for (const char* needed : {"agent", "llm-gateway", "memory-store"}) {
+    if (std::find(heartbeat_names.begin(), heartbeat_names.end(), needed) == heartbeat_names.end()) {
+      std::fprintf(stderr, "nadine-demo: %s is not built (or not in services.launch); the demo needs it\n", needed);
+      return 1;
+    }
+  }
+  std::vector<std::string> chaos_victims;
+  for (const auto& c : children) chaos_victims.push_back(c.name);
+
+  std::printf("\033[1m%s\033[0m\n", scenario->title.c_str());
+  std::printf("domain %d, data %s, bin %s\n", domain, data_dir.c_str(), bin_dir.c_str());
+  if (!opt.text) std::printf("(the audio path is not wired into the demo yet: the person types, as with --text)\n");
+  std::fflush(stdout);
+
+  auto participant = nadine::dds::Participant::create(domain, "nadine-demo");
+  if (!participant) {
+    std::fprintf(stderr, "nadine-demo: %s\n", participant.error().describe().c_str());
+    return 1;
+  }
+  HeartbeatBoard board;
+  auto heartbeats = nadine::dds::Subscriber<nadine::Heartbeat>::create(*participant, nadine::dds::topics::kHeartbeat,
+                                                                        [&](const nadine::Heartbeat& hb) { board.on(hb); })
+                        .value();
+  std::mutex affect_mutex;
+  std::string mood = "?", emotion = "?";
+  auto affect = nadine::dds::Subscriber<nadine::AffectState>::create(
+                    *participant, nadine::dds::topics::kAffectState,
+                    [&](const nadine::AffectState& s) {
+                      std::lock_guard lock(affect_mutex);
+                      mood = s.mood().strength().to_string() + " " + s.mood().octant().to_string();
+                      char e[64];
+                      std::snprintf(e, sizeof(e), "%s %.2f", s.emotion().label().c_str(), s.emotion().intensity());
+                      emotion = e;
+                    })
+                    .value();
+  auto responses = nadine::dds::Subscriber<nadine::RobotResponse>::create(*participant, nadine::dds::topics::kRobotResponse).value();
+  auto turns = nadine::dds::Subscriber<nadine::DialogueTurn>::create(*participant, nadine::dds::topics::kDialogueTurn).value();
+  auto utterances = nadine::dds::Publisher<nadine::Utterance>::create(*participant, nadine::dds::topics::kUtterance).value();
+  auto people = nadine::dds::Publisher<nadine::UserState>::create(*participant, nadine::dds::topics::kUserState).value();
+
+  // The supervisor lives on its own thread; chaos reaches it under the mutex.
+  std::ofstream service_log(data_dir / "services.log");
+  nadine::cli::SupervisorOptions sup_options;
+  sup_options.color = false;
+  sup_options.initial_backoff = 200ms;
+  sup_options.grace = 3000ms;
+  std::mutex supervisor_mutex;
+  nadine::cli::Supervisor supervisor(children, sup_options, service_log);
+  std::atomic<bool> stop_polling{false};
+  supervisor.start_all();
+  std::thread poller([&] {
+    while (!stop_polling) {
+      std::lock_guard lock(supervisor_mutex);
+      supervisor.poll(50ms);
+    }
+  });
+  auto shutdown = [&] {
+    stop_polling = true;
+    poller.join();
+    supervisor.stop_all();
+    service_log.flush();
+  };
+
+  const auto boot = SteadyClock::now();
+  std::vector<std::string> missing;
+  if (!board.wait_active(heartbeat_names, 90s, 0, &missing)) {
+    std::string m;
+    for (const auto& n : missing) m += " " + n;
+    std::fprintf(stderr, "nadine-demo: no active heartbeat within 90 s from:%s (see %s)\n", m.c_str(), (data_dir / "services.log").c_str());
+    shutdown();
+    return 1;
+  }
+  std::printf("mesh up: %zu services active in %.0f ms\n", heartbeat_names.size(), ms_since(boot));
+
+  // The knowledge base.
+  if (fs::exists(knowledge)) {
+    auto [code, out] = run_capture({(bin_dir / "nadine-memory").string(), "--server", memory_addr, "ingest", knowledge.string()});
+    while (!out.empty() && out.back() == '\n') out.pop_back();
+    std::printf("knowledge: %s\n", out.c_str());
+    if (code != 0) {
+      std::fprintf(stderr, "nadine-demo: ingesting %s failed (exit %d)\n", knowledge.c_str(), code);
+      shutdown();
+      return 1;
+    }
+  }
+  if (!utterances->wait_for_matched(1, 30s) || !responses->wait_for_matched(1, 30s) || !people->wait_for_matched(1, 30s)) {
+    std::fprintf(stderr, "nadine-demo: the agent did not match our topics within 30 s\n");
+    shutdown();
+    return 1;
+  }
+  std::printf("\n");
+
+  const auto timeout = std::chrono::milliseconds(static_cast<long>(scenario->timeout_s * 1000));
+  int failed = 0, index = 0;
+  std::size_t next_victim = 0;
+  std::map<std::string, std::vector<std::string>> said;  // user → what they said, for the memory check
+  for (const Step& step : scenario->steps) {
+    ++index;
+    if (!step.note.empty()) std::printf("\033[2m— %s\033[0m\n", step.note.c_str());
+    if (opt.chaos && (step.kind == StepKind::kSay || step.kind == StepKind::kArrive) && !chaos_victims.empty()) {
+      const std::string victim = chaos_victims[next_victim++ % chaos_victims.size()];
+      pid_t pid = 0;
+      {
+        std::lock_guard lock(supervisor_mutex);
+        pid = supervisor.pid_of(victim);
+        if (pid > 0) ::kill(pid, SIGKILL);
+      }
+      const auto t0 = SteadyClock::now();
+      bool back = true;
+      if (kNoHeartbeat.count(victim)) {
+        back = false;
+        while (ms_since(t0) < 30000) {
+          {
+            std::lock_guard lock(supervisor_mutex);
+            const pid_t now = supervisor.pid_of(victim);
+            if (now > 0 && now != pid) { back = true; break; }
+          }
+          std::this_thread::sleep_for(20ms);  // polling the supervisor's table, not synchronising on time
+        }
+      } else {
+        back = board.wait_active({victim}, 15s, static_cast<std::uint32_t>(pid));
+        if (!back) {
+          // Seen in about one chaos run in four: the restarted service beats (a fresh reader such
+          // as `nadine status` sees it) but this long-lived reader gets nothing from the new
+          // writer. Say so, and look again with a new reader.
+          std::printf("\033[33m[chaos] no heartbeat of the new %s on the old reader after 15 s; new reader\033[0m\n", victim.c_str());
+          heartbeats.reset();
+          heartbeats = nadine::dds::Subscriber<nadine::Heartbeat>::create(*participant, nadine::dds::topics::kHeartbeat,
+                                                                           [&](const nadine::Heartbeat& hb) { board.on(hb); })
+                           .value();
+          back = board.wait_active({victim}, 45s, static_cast<std::uint32_t>(pid));
+        }
+      }
+      std::printf("\033[33m[chaos] SIGKILL %s (pid %d): %s in %.0f ms\033[0m\n", victim.c_str(), pid,
+                  back ? "back" : "NOT back", ms_since(t0));
+      if (!back) ++failed;
+      // Whoever consumes our topics must have re-matched before we speak.
+      utterances->wait_for_matched(1, 30s);
+      people->wait_for_matched(1, 30s);
+    }
+    while (responses->wait_next(0ms)) {
+    }  // stale segments from an earlier step
+    const auto start = SteadyClock::now();
+    Reply reply;
+    bool expects_reply = !step.expect.empty();
+    switch (step.kind) {
+      case StepKind::kArrive:
+        std::printf("\033[36m%s arrives\033[0m (%s)\n", step.person.c_str(), step.user.c_str());
+        people->write(presence(step.user, true));
+        if (expects_reply) reply = collect_reply(*responses, step.user, "", start, timeout);
+        break;
+      case StepKind::kSay: {
+        std::printf("\033[1m%s:\033[0m %s\n", step.person.c_str(), step.text.c_str());
+        const nadine::Utterance u = utterance(step.user, step.text);
+        said[step.user].push_back(step.text);
+        utterances->write(u);
+        expects_reply = true;
+        reply = collect_reply(*responses, step.user, u.utterance_id(), start, timeout);
+        break;
+      }
+      case StepKind::kLeave: {
+        std::printf("\033[36m%s leaves\033[0m\n", step.person.c_str());
+        people->write(presence(step.user, false));
+        // The agent closes the session with an event turn; wait for it so the next arrival is new.
+        bool closed = false;
+        const auto end = start + timeout;
+        while (!closed && SteadyClock::now() < end) {
+          auto t = turns->wait_next(50ms);
+          closed = t && t->user_id().to_string() == step.user && t->session_end();
+        }
+        std::printf("   \033[2m(session %s after %.0f ms)\033[0m\n", closed ? "closed" : "NOT closed", ms_since(start));
+        if (!closed) {
+          std::printf("   \033[31m✗ step %d: the agent did not close the session\033[0m\n", index);
+          ++failed;
+        }
+        continue;
+      }
+      case StepKind::kCheckMemory: {
+        auto [code, out] = memory_of(step.user);
+        const bool found = code == 0 && out.find(step.text) != std::string::npos;
+        const bool held = code == 0 && found != step.absent;
+        std::printf("   memory of %s %s \"%s\": %s\n", step.user.c_str(), step.absent ? "lacks" : "holds", step.text.c_str(),
+                    held ? "\033[32myes\033[0m" : "\033[31mNO\033[0m");
+        if (!held) ++failed;
+        continue;
+      }
+    }
+    if (!expects_reply) continue;
+    if (reply.complete || !reply.text.empty()) {
+      std::string mood_now, emotion_now;
+      {
+        std::lock_guard lock(affect_mutex);
+        mood_now = mood;
+        emotion_now = emotion;
+      }
+      std::printf("\033[1mrobot:\033[0m %s\n", reply.text.c_str());
+      std::printf("   \033[2m[appraisal %s %.2f | %s | emotion %s | mood %s", reply.emotion.c_str(), reply.intensity,
+                  reply.category.c_str(), emotion_now.c_str(), mood_now.c_str());
+      for (std::size_t i = 0; i < reply.tools.size(); ++i) {
+        std::printf(" | tool %s%s", reply.tools[i].c_str(), reply.tool_errors[i].empty() ? "" : (" (" + reply.tool_errors[i] + ")").c_str());
+      }
+      std::printf(" | first segment %.0f ms, done %.0f ms, agent %.0f ms]\033[0m\n", reply.first_segment_ms, reply.done_ms,
+                  reply.agent_total_ms);
+    } else {
+      std::printf("\033[1mrobot:\033[0m (nothing within %.0f s)\n", scenario->timeout_s);
+    }
+    for (const auto& passage : step.expect.retrieved) {
+      // Show where the expected passage came from: the knowledge the agent put into the prompt.
+      std::string lower_json = reply.retrieved_json, lower_passage = passage;
+      for (auto* s : {&lower_json, &lower_passage}) std::transform(s->begin(), s->end(), s->begin(), [](unsigned char c) { return std::tolower(c); });
+      const auto at = lower_json.find(lower_passage);
+      if (at != std::string::npos) {
+        const std::size_t from = at > 60 ? at - 60 : 0;
+        std::printf("   \033[2m[retrieved: …%s…]\033[0m\n", reply.retrieved_json.substr(from, passage.size() + 120).c_str());
+      }
+    }
+    const std::string problem = nadine::demo::check_expectation(step.expect, reply.text, reply.tools, reply.complete, reply.retrieved_json);
+    if (problem.empty()) {
+      if (!step.expect.empty()) std::printf("   \033[32m✓ step %d held\033[0m\n", index);
+    } else {
+      std::printf("   \033[31m✗ step %d: %s\033[0m\n", index, problem.c_str());
+      ++failed;
+    }
+    std::fflush(stdout);
+  }
+
+  if (opt.chaos) {
+    // Every user turn of the conversation must have reached the memory store despite the kills.
+    for (const auto& [user, texts] : said) {
+      auto [code, out] = memory_of(user);
+      for (const auto& text : texts) {
+        if (code != 0 || out.find(text) == std::string::npos) {
+          std::printf("\033[31m✗ memory of %s lacks the turn \"%s\"\033[0m\n", user.c_str(), text.c_str());
+          ++failed;
+        }
+      }
+    }
+  }
+
+  std::printf("\n%s: %d of %zu steps held\n", failed == 0 ? "\033[32mPASS\033[0m" : "\033[31mFAIL\033[0m",
+              static_cast<int>(scenario->steps.size()) - std::min<int>(failed, static_cast<int>(scenario->steps.size())),
+              scenario->steps.size());
+  std::fflush(stdout);
+  if (opt.keep_running) {
+    std::printf("The mesh stays up. Talk to it:  nadine chat --config %s --domain %d --user u-anna\nCtrl-C stops.\n",
+                runtime_config.c_str(), domain);
+    std::fflush(stdout);
+    nadine::install_stop_handlers();
+    while (!nadine::stop_requested()) std::this_thread::sleep_for(200ms);
+  }
+  shutdown();
+  return failed == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options opt;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "nadine-demo: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--text") opt.text = true;
+    else if (a == "--keep-running") opt.keep_running = true;
+    else if (a == "--chaos") opt.chaos = true;
+    else if (a == "--config") opt.config = value();
+    else if (a == "--scenario") opt.scenario = value();
+    else if (a == "--knowledge") opt.knowledge = value();
+    else if (a == "--bin-dir") opt.bin_dir = value();
+    else if (a == "--data-dir") opt.data_dir = value();
+    else if (a == "--domain") opt.domain = std::atoi(value().c_str());
+    else if (a == "-h" || a == "--help") return std::printf("%s", kUsage), 0;
+    else {
+      std::fprintf(stderr, "nadine-demo: unknown argument %s\n%s", a.c_str(), kUsage);
+      return 2;
+    }
+  }
+  signal(SIGPIPE, SIG_IGN);
+  return run(opt);
+}

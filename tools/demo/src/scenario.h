@@ -1,0 +1,47 @@
+#pragma once
+// A demo scenario: the world's side of a conversation (people arriving, speaking, leaving) and
+// what the robot's reply to each step must show. Parsed from configs/demo/scenario.yaml.
+#include <string>
+#include <vector>
+
+#include "nadine/common/result.h"
+
+namespace nadine::demo {
+
+struct Expectation {
+  std::vector<std::string> contains;      // every one, case-insensitive
+  std::vector<std::string> contains_any;  // at least one
+  std::vector<std::string> not_contains;  // none
+  std::vector<std::string> tools;         // tool calls that must have been made
+  std::vector<std::string> retrieved;     // each must occur in the retrieved knowledge/memories (retrieved_json)
+  bool response = false;                  // a reply is required at all
+  bool empty() const {
+    return contains.empty() && contains_any.empty() && not_contains.empty() && tools.empty() && retrieved.empty() && !response;
+  }
+};
+
+enum class StepKind { kArrive, kSay, kLeave, kCheckMemory };
+
+struct Step {
+  StepKind kind = StepKind::kSay;
+  std::string user;         // user id (at most 11 characters)
+  std::string person;       // display label in the transcript ("Anna")
+  std::string text;         // kSay: what the person says; kCheckMemory: text that must be stored
+  std::string note;         // printed before the step
+  bool absent = false;      // kCheckMemory: the text must NOT be in this user's memory
+  Expectation expect;
+};
+
+struct Scenario {
+  std::string title;
+  double timeout_s = 30;    // per step, for the robot's whole reply
+  std::vector<Step> steps;
+};
+
+// Checks `text` and `tools_used` against `e`; returns the first violated expectation, or "".
+std::string check_expectation(const Expectation& e, const std::string& text, const std::vector<std::string>& tools_used,
+                              bool responded, const std::string& retrieved_json = "");
+
+Result<Scenario> load_scenario(const std::string& path);
+
+}  // namespace nadine::demo
