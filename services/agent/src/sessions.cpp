@@ -98,12 +98,9 @@ std::vector<SessionManager::Change> SessionManager::on_user_state(const UserInfo
   if (user.present) {
     gone_since_.erase(user.user_id);
     if (!has_session(user.user_id)) {
-      // Perception knows whom it saw before (its gallery survives restarts): not new = returning.
-      if (user.is_new) {
-        known_before_[user.user_id] = false;
-      } else {
-        known_before_[user.user_id] = true;
-      }
+      // Someone perception enrolled just now is new; whether anyone else is returning is decided
+      // by what the robot knows of them (earlier sessions here, a name it was told).
+      if (user.is_new) known_before_[user.user_id] = false;
       session_for(user.user_id, &changes);
     }
   } else if (has_session(user.user_id) && !gone_since_.count(user.user_id)) {
