@@ -17,14 +17,9 @@ eprosima::fastrtps::Duration_t to_duration(std::chrono::milliseconds ms) {
 
 // ------------------------------------------------------------------------------------ writer
 
-Status WriterBase::init(std::shared_ptr<Participant> participant, const TopicSpec& spec, TypeSupport type,
-                        const char* cpp_type_name) {
+Status WriterBase::init(std::shared_ptr<Participant> participant, const TopicSpec& spec, TypeSupport type) {
   participant_ = std::move(participant);
   spec_ = &spec;
-  if (spec.type_name != cpp_type_name) {
-    return make_error(ErrorCode::kInvalidArgument, "topic " + std::string(spec.name) + " carries " +
-                                                       std::string(spec.type_name) + ", not " + cpp_type_name);
-  }
   auto topic = participant_->topic(spec, type);
   if (!topic) return topic.error();
   writer_ = participant_->publisher()->create_datawriter(*topic, writer_qos(spec.qos), this, StatusMask::all());
@@ -93,14 +88,9 @@ void WriterBase::on_liveliness_lost(DataWriter*, const LivelinessLostStatus& sta
 
 // ------------------------------------------------------------------------------------ reader
 
-Status ReaderBase::init(std::shared_ptr<Participant> participant, const TopicSpec& spec, TypeSupport type,
-                        const char* cpp_type_name) {
+Status ReaderBase::init(std::shared_ptr<Participant> participant, const TopicSpec& spec, TypeSupport type) {
   participant_ = std::move(participant);
   spec_ = &spec;
-  if (spec.type_name != cpp_type_name) {
-    return make_error(ErrorCode::kInvalidArgument, "topic " + std::string(spec.name) + " carries " +
-                                                       std::string(spec.type_name) + ", not " + cpp_type_name);
-  }
   auto topic = participant_->topic(spec, type);
   if (!topic) return topic.error();
   reader_ = participant_->subscriber()->create_datareader(*topic, reader_qos(spec.qos), this, StatusMask::all());

@@ -42,13 +42,14 @@ Participant::~Participant() {
 }
 
 Result<Topic*> Participant::topic(const TopicSpec& spec, TypeSupport type) {
-  std::lock_guard lock(mutex_);
-  const auto found = topics_.find(spec.name);
-  if (found != topics_.end()) return found->second;
+  // The type is checked before the cache, so a second endpoint of the wrong type is refused too.
   if (type.get_type_name() != spec.type_name) {
     return make_error(ErrorCode::kInvalidArgument, "topic " + std::string(spec.name) + " carries " +
                                                        std::string(spec.type_name) + ", not " + type.get_type_name());
   }
+  std::lock_guard lock(mutex_);
+  const auto found = topics_.find(spec.name);
+  if (found != topics_.end()) return found->second;
   if (participant_->find_type(std::string(spec.type_name)).empty()) {
     if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
       return make_error(ErrorCode::kInternal, "cannot register DDS type " + std::string(spec.type_name));

@@ -58,6 +58,9 @@ TEST_CASE("every topic in the table has a distinct name and a known type") {
 
 TEST_CASE("a publisher refuses a topic of another type") {
   auto p = make_participant("wrong-type");
+  // Also once the topic exists on the participant with its right type.
+  auto right = Publisher<nadine::AffectState>::create(p, topics::kAffectState);
+  REQUIRE(right.ok());
   auto pub = Publisher<nadine::Utterance>::create(p, topics::kAffectState);
   REQUIRE_FALSE(pub.ok());
   CHECK(pub.error().message.find("nadine::AffectState") != std::string::npos);

@@ -42,7 +42,7 @@ class WriterBase : private eprosima::fastdds::dds::DataWriterListener {
  protected:
   WriterBase() = default;
   Status init(std::shared_ptr<Participant> participant, const TopicSpec& spec,
-              eprosima::fastdds::dds::TypeSupport type, const char* cpp_type_name);
+              eprosima::fastdds::dds::TypeSupport type);
   bool write_raw(void* sample);
   bool dispose_raw(void* sample);
 
@@ -71,8 +71,7 @@ class Publisher final : public WriterBase {
                                                       const TopicSpec& spec) {
     std::unique_ptr<Publisher<T>> self(new Publisher<T>());
     Status status = self->init(std::move(participant), spec,
-                               eprosima::fastdds::dds::TypeSupport(new typename TypeSupportOf<T>::PubSub()),
-                               TypeSupportOf<T>::kName);
+                               eprosima::fastdds::dds::TypeSupport(new typename TypeSupportOf<T>::PubSub()));
     if (!status) return status.error();
     return self;
   }
@@ -98,7 +97,7 @@ class ReaderBase : private eprosima::fastdds::dds::DataReaderListener {
  protected:
   ReaderBase() = default;
   Status init(std::shared_ptr<Participant> participant, const TopicSpec& spec,
-              eprosima::fastdds::dds::TypeSupport type, const char* cpp_type_name);
+              eprosima::fastdds::dds::TypeSupport type);
   // Detaches the listener; the typed destructor calls it before its members go away.
   void shutdown();
   // Takes every waiting sample from `reader`. It may run before create_datareader() has returned
@@ -141,8 +140,7 @@ class Subscriber final : public ReaderBase {
     self->callback_ = std::move(callback);
     self->queue_limit_ = queue_limit;
     Status status = self->init(std::move(participant), spec,
-                               eprosima::fastdds::dds::TypeSupport(new typename TypeSupportOf<T>::PubSub()),
-                               TypeSupportOf<T>::kName);
+                               eprosima::fastdds::dds::TypeSupport(new typename TypeSupportOf<T>::PubSub()));
     if (!status) return status.error();
     return self;
   }

@@ -7,29 +7,28 @@ namespace nadine::dds {
 template <class T>
 struct TypeSupportOf;  // undefined for types that are not topics
 
-#define NADINE_DDS_TYPE(T, NAME)                              \
-  template <>                                                 \
-  struct TypeSupportOf<::nadine::T> {                         \
-    using PubSub = ::nadine::T##PubSubType;                   \
-    static constexpr const char* kName = NAME;                \
+#define NADINE_DDS_TYPE(T)            \
+  template <>                         \
+  struct TypeSupportOf<::nadine::T> { \
+    using PubSub = ::nadine::T##PubSubType; \
   };
 
-NADINE_DDS_TYPE(VideoFrame, "nadine::VideoFrame")
-NADINE_DDS_TYPE(AudioChunk, "nadine::AudioChunk")
-NADINE_DDS_TYPE(FaceArray, "nadine::FaceArray")
-NADINE_DDS_TYPE(UserState, "nadine::UserState")
-NADINE_DDS_TYPE(VoiceActivity, "nadine::VoiceActivity")
-NADINE_DDS_TYPE(Utterance, "nadine::Utterance")
-NADINE_DDS_TYPE(RobotResponse, "nadine::RobotResponse")
-NADINE_DDS_TYPE(DialogueTurn, "nadine::DialogueTurn")
-NADINE_DDS_TYPE(AgentStatus, "nadine::AgentStatus")
-NADINE_DDS_TYPE(MemoryEvent, "nadine::MemoryEvent")
-NADINE_DDS_TYPE(AffectState, "nadine::AffectState")
-NADINE_DDS_TYPE(RobotSpeech, "nadine::RobotSpeech")
-NADINE_DDS_TYPE(AnimationFrame, "nadine::AnimationFrame")
-NADINE_DDS_TYPE(ActuatorState, "nadine::ActuatorState")
-NADINE_DDS_TYPE(EmergencyStop, "nadine::EmergencyStop")
-NADINE_DDS_TYPE(Heartbeat, "nadine::Heartbeat")
+NADINE_DDS_TYPE(VideoFrame)
+NADINE_DDS_TYPE(AudioChunk)
+NADINE_DDS_TYPE(FaceArray)
+NADINE_DDS_TYPE(UserState)
+NADINE_DDS_TYPE(VoiceActivity)
+NADINE_DDS_TYPE(Utterance)
+NADINE_DDS_TYPE(RobotResponse)
+NADINE_DDS_TYPE(DialogueTurn)
+NADINE_DDS_TYPE(AgentStatus)
+NADINE_DDS_TYPE(MemoryEvent)
+NADINE_DDS_TYPE(AffectState)
+NADINE_DDS_TYPE(RobotSpeech)
+NADINE_DDS_TYPE(AnimationFrame)
+NADINE_DDS_TYPE(ActuatorState)
+NADINE_DDS_TYPE(EmergencyStop)
+NADINE_DDS_TYPE(Heartbeat)
 
 #undef NADINE_DDS_TYPE
 
