@@ -127,12 +127,14 @@ void DialogueManager::on_user_state(const UserInfo& user) {
   }
   for (auto c : changes) {
     if (c.kind != SessionManager::Change::Kind::kStarted) continue;
+    UserInfo arrived;
     {
-      // Someone whose name the robot was told is returning, whatever perception says.
       std::lock_guard lock(mutex_);
+      // Someone whose name the robot was told is returning, whatever perception says.
       if (!names_.name_of(c.session.user_id).empty()) c.returning = true;
+      arrived = sessions_.user(c.session.user_id);
     }
-    greet(sessions_.user(c.session.user_id), c.returning, c.session);
+    greet(arrived, c.returning, c.session);
   }
   end_sessions(changes);
 }
@@ -317,7 +319,9 @@ void DialogueManager::handle_utterance(const UtteranceIn& utterance, const Cance
       names_.set_name(user_id, told);
       inputs.user.name = told;
     }
-    inputs.returning_user = !inputs.user.is_new && (session.exchanges > 0 || changes.empty() ? true : changes.front().returning);
+    // A session begun by this utterance knows whether the user was seen before; an ongoing one
+    // is with someone the robot knows by now.
+    inputs.returning_user = !inputs.user.is_new && (changes.empty() || changes.front().returning);
     inputs.affect = affect_;
     session.exchanges++;
   }
@@ -558,9 +562,8 @@ AgentCounters DialogueManager::counters() const {
 
 std::vector<ChatMessage> DialogueManager::history_of(const std::string& user_id) const {
   std::lock_guard lock(mutex_);
-  auto& sessions = const_cast<SessionManager&>(sessions_);
-  if (!sessions.has_session(user_id)) return {};
-  return sessions.session_for(user_id).history;
+  const Session* session = sessions_.find(user_id);
+  return session ? session->history : std::vector<ChatMessage>{};
 }
 
 }  // namespace nadine::agent

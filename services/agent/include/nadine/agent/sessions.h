@@ -59,6 +59,11 @@ class SessionManager {
   Session& session_for(const std::string& user_id, std::vector<Change>* changes = nullptr);
   std::optional<Change> end(const std::string& user_id);
   bool has_session(const std::string& user_id) const { return sessions_.count(user_id) > 0; }
+  // The session of `user_id`, or nullptr; never begins one.
+  const Session* find(const std::string& user_id) const {
+    auto it = sessions_.find(user_id);
+    return it == sessions_.end() ? nullptr : &it->second;
+  }
   // The user perception says is active, else the last one who spoke.
   std::string active_user() const;
   UserInfo user(const std::string& user_id) const;
