@@ -17,6 +17,9 @@
       <transport_descriptor>
         <transport_id>udp_lan</transport_id>
         <type>UDPv4</type>
+        <!-- 1 MiB video frames: see configs/dds/fastdds_loopback.xml on buffer sizes. -->
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
         <interfaceWhiteList>
           <address>192.168.1.0</address>
         </interfaceWhiteList>

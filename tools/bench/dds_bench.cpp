@@ -4,7 +4,10 @@
 //   nadine bench dds [--duration S] [--rate HZ] [--domain N]
 //
 // For each size (64 B, 100 KiB, 1 MiB): a pong process echoes what a ping process sends at a fixed
-// rate; the ping side times each round trip on the monotonic clock. ddsperf runs the same case
+// rate; the ping side times each round trip on the monotonic clock. Three columns: the project's
+// wrapper; a raw Fast DDS pair written straight against the vendor API with its default writer
+// settings (the same profile file, types and reliability) — the wrapper's own cost is the ratio
+// of these two; and Cyclone's ddsperf, the reference peer. ddsperf runs the same case
 // (`ddsperf ping RATEHz size N` against `ddsperf pong`), and its per-second p50/p99 lines are
 // reduced by their median, as specs/dds.md §8.2 does.
 #include <fcntl.h>
@@ -21,6 +24,16 @@
 #include <thread>
 #include <vector>
 
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
 #include "nadine/common/clock.h"
 #include "nadine/dds/endpoint.h"
 
@@ -35,6 +48,69 @@ namespace {
 const ndds::TopicSpec kPing{"bench/ping", "nadine::VideoFrame", {ndds::Reliability::kReliable, 16, ndds::Durability::kVolatile}, "", ""};
 const ndds::TopicSpec kPong{"bench/pong", "nadine::VideoFrame", {ndds::Reliability::kReliable, 16, ndds::Durability::kVolatile}, "", ""};
 
+
+// ------------------------------------------------------------------ raw Fast DDS, no wrapper
+
+namespace fdds = eprosima::fastdds::dds;
+
+// One participant with a ping and a pong topic, written as a Fast DDS user would: default
+// participant QoS from the profile file, default writer QoS (synchronous publishing) made reliable
+// keep-last 16, a listener that takes on the receive thread.
+class RawPair : public fdds::DataReaderListener {
+ public:
+  RawPair(int domain, const char* write_topic, const char* read_topic, std::function<void(nadine::VideoFrame&)> on_sample)
+      : on_sample_(std::move(on_sample)) {
+    auto* factory = fdds::DomainParticipantFactory::get_instance();
+    factory->load_profiles();
+    fdds::DomainParticipantQos pqos;
+    factory->get_default_participant_qos(pqos);
+    participant_ = factory->create_participant(domain, pqos);
+    fdds::TypeSupport type(new nadine::VideoFramePubSubType());
+    type.register_type(participant_);
+    auto* wt = participant_->create_topic(write_topic, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    auto* rt = participant_->create_topic(read_topic, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    fdds::DataWriterQos wq = fdds::DATAWRITER_QOS_DEFAULT;
+    wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    wq.history().depth = 16;
+    fdds::DataReaderQos rq = fdds::DATAREADER_QOS_DEFAULT;
+    rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    rq.history().depth = 16;
+    writer_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT)->create_datawriter(wt, wq);
+    reader_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT)->create_datareader(rt, rq, this);
+  }
+  ~RawPair() override {
+    reader_->set_listener(nullptr);
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+  void write(nadine::VideoFrame& frame) { writer_->write(&frame); }
+  void wait_for_matched() {
+    for (int i = 0; i < 1000; ++i) {
+      fdds::PublicationMatchedStatus w;
+      fdds::SubscriptionMatchedStatus r;
+      writer_->get_publication_matched_status(w);
+      reader_->get_subscription_matched_status(r);
+      if (w.current_count > 0 && r.current_count > 0) return;
+      std::this_thread::sleep_for(10ms);
+    }
+  }
+
+ private:
+  void on_data_available(fdds::DataReader* reader) override {
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&sample_, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (info.valid_data) on_sample_(sample_);
+    }
+  }
+  std::function<void(nadine::VideoFrame&)> on_sample_;
+  nadine::VideoFrame sample_;
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::DataWriter* writer_ = nullptr;
+  fdds::DataReader* reader_ = nullptr;
+};
+
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -44,66 +120,122 @@ double percentile(std::vector<double> v, double p) {
   return v[lo] + (v[hi] - v[lo]) * (idx - static_cast<double>(lo));
 }
 
-int run_pong(int domain) {
-  auto participant = ndds::Participant::create(domain, "bench-pong").value();
-  auto pub = ndds::Publisher<nadine::VideoFrame>::create(participant, kPong).value();
-  auto sub = ndds::Subscriber<nadine::VideoFrame>::create(participant, kPing, [&](const nadine::VideoFrame& f) { pub->write(f); }).value();
-  while (getppid() != 1) std::this_thread::sleep_for(100ms);  // ends with its parent
-  return 0;
-}
-
 struct Figures {
   double p50_us = 0, p99_us = 0, mean_us = 0;
   std::size_t count = 0;
 };
 
+// The ping side of either pair: sends one frame per period and waits for its echo.
+class Pinger {
+ public:
+  void received(const nadine::VideoFrame& f) {
+    const Nanos now = SystemClock::instance().now();
+    std::lock_guard lock(m_);
+    if (f.seq() != waiting_for_) return;
+    rtts_.push_back(static_cast<double>(now - f.stamp()) / 1000.0);
+    answered_ = true;
+    cv_.notify_all();
+  }
+
+  Figures run(const std::function<void(nadine::VideoFrame&)>& write, std::size_t size, double rate, double duration_s) {
+    nadine::VideoFrame frame;
+    frame.encoding("bench");
+    frame.data(std::vector<uint8_t>(size, 0x5a));
+    const auto period = std::chrono::nanoseconds(static_cast<long>(1e9 / rate));
+    auto next = std::chrono::steady_clock::now();
+    const auto end = next + std::chrono::milliseconds(static_cast<long>(duration_s * 1000));
+    for (uint32_t seq = 1; std::chrono::steady_clock::now() < end; ++seq) {
+      std::this_thread::sleep_until(next);
+      next += period;
+      frame.seq(seq);
+      {
+        std::lock_guard lock(m_);
+        waiting_for_ = seq;
+        answered_ = false;
+      }
+      frame.stamp(SystemClock::instance().now());
+      write(frame);
+      std::unique_lock lock(m_);
+      cv_.wait_for(lock, 1s, [&] { return answered_; });
+    }
+    Figures f;
+    std::lock_guard lock(m_);
+    f.count = rtts_.size();
+    f.p50_us = percentile(rtts_, 0.5);
+    f.p99_us = percentile(rtts_, 0.99);
+    double sum = 0;
+    for (double r : rtts_) sum += r;
+    f.mean_us = rtts_.empty() ? 0 : sum / static_cast<double>(rtts_.size());
+    return f;
+  }
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::vector<double> rtts_;
+  uint32_t waiting_for_ = 0;
+  bool answered_ = false;
+};
+
+void wait_for_parent_exit() {
+  while (getppid() != 1) std::this_thread::sleep_for(100ms);
+}
+
+int run_pong(const std::string& kind, int domain) {
+  if (kind == "raw") {
+    RawPair* self = nullptr;
+    RawPair pair(domain, "bench/pong", "bench/ping", [&](nadine::VideoFrame& f) { self->write(f); });
+    self = &pair;
+    wait_for_parent_exit();
+    return 0;
+  }
+  auto participant = ndds::Participant::create(domain, "bench-pong").value();
+  auto pub = ndds::Publisher<nadine::VideoFrame>::create(participant, kPong).value();
+  auto sub = ndds::Subscriber<nadine::VideoFrame>::create(participant, kPing, [&](const nadine::VideoFrame& f) { pub->write(f); }).value();
+  wait_for_parent_exit();
+  return 0;
+}
+
 Figures run_wrapper_case(int domain, std::size_t size, double rate, double duration_s) {
   auto participant = ndds::Participant::create(domain, "bench-ping").value();
-  std::mutex m;
-  std::condition_variable cv;
-  std::vector<double> rtts;
-  uint32_t waiting_for = 0;
-  bool answered = false;
+  Pinger pinger;
   auto pub = ndds::Publisher<nadine::VideoFrame>::create(participant, kPing).value();
   auto sub = ndds::Subscriber<nadine::VideoFrame>::create(participant, kPong, [&](const nadine::VideoFrame& f) {
-               const Nanos now = SystemClock::instance().now();
-               std::lock_guard lock(m);
-               if (f.seq() != waiting_for) return;
-               rtts.push_back(static_cast<double>(now - f.stamp()) / 1000.0);
-               answered = true;
-               cv.notify_all();
+               pinger.received(f);
              }).value();
   pub->wait_for_matched(1, 10s);
   sub->wait_for_matched(1, 10s);
-  nadine::VideoFrame frame;
-  frame.encoding("bench");
-  frame.data(std::vector<uint8_t>(size, 0x5a));
-  const auto period = std::chrono::nanoseconds(static_cast<long>(1e9 / rate));
-  auto next = std::chrono::steady_clock::now();
-  const auto end = next + std::chrono::milliseconds(static_cast<long>(duration_s * 1000));
-  for (uint32_t seq = 1; std::chrono::steady_clock::now() < end; ++seq) {
-    std::this_thread::sleep_until(next);
-    next += period;
-    frame.seq(seq);
-    {
-      std::lock_guard lock(m);
-      waiting_for = seq;
-      answered = false;
-    }
-    frame.stamp(SystemClock::instance().now());
-    pub->write(frame);
-    std::unique_lock lock(m);
-    cv.wait_for(lock, 1s, [&] { return answered; });
+  return pinger.run([&](nadine::VideoFrame& f) { pub->write(f); }, size, rate, duration_s);
+}
+
+Figures run_raw_case(int domain, std::size_t size, double rate, double duration_s) {
+  Pinger pinger;
+  RawPair pair(domain, "bench/ping", "bench/pong", [&](nadine::VideoFrame& f) { pinger.received(f); });
+  pair.wait_for_matched();
+  return pinger.run([&](nadine::VideoFrame& f) { pair.write(f); }, size, rate, duration_s);
+}
+
+// Runs the echo side as a child process of this program for the duration of `measure`.
+template <class Measure>
+Figures with_pong(const char* self, const char* kind, int domain, Measure measure) {
+  const pid_t pong = fork();
+  if (pong == 0) {
+    execl(self, self, "pong", kind, std::to_string(domain).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
   }
-  Figures f;
-  std::lock_guard lock(m);
-  f.count = rtts.size();
-  f.p50_us = percentile(rtts, 0.5);
-  f.p99_us = percentile(rtts, 0.99);
-  double sum = 0;
-  for (double r : rtts) sum += r;
-  f.mean_us = rtts.empty() ? 0 : sum / static_cast<double>(rtts.size());
+  const Figures f = measure();
+  kill(pong, SIGTERM);
+  waitpid(pong, nullptr, 0);
   return f;
+}
+
+long read_sysctl(const char* path) {
+  long value = -1;
+  if (FILE* f = std::fopen(path, "r")) {
+    if (std::fscanf(f, "%ld", &value) != 1) value = -1;
+    std::fclose(f);
+  }
+  return value;
 }
 
 std::string size_arg(std::size_t size) {
@@ -168,26 +300,27 @@ int main(int argc, char** argv) {
   int domain = 87;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "pong" && i + 1 < argc) return run_pong(std::stoi(argv[i + 1]));
+    if (a == "pong" && i + 2 < argc) return run_pong(argv[i + 1], std::stoi(argv[i + 2]));
     if (a == "--duration" && i + 1 < argc) duration = std::stod(argv[++i]);
     if (a == "--rate" && i + 1 < argc) rate = std::stod(argv[++i]);
     if (a == "--domain" && i + 1 < argc) domain = std::stoi(argv[++i]);
   }
   std::printf("# DDS round trip on loopback, %.0f Hz, %.0f s per case, reliable, two processes\n", rate, duration);
-  std::printf("%-8s | %-30s | %-30s | %s\n", "size", "nadine wrapper (Fast DDS 2.9)", "ddsperf (Cyclone 0.10)", "p50 ratio");
-  std::printf("%-8s | %9s %9s %9s | %9s %9s %9s |\n", "", "p50 us", "p99 us", "samples", "p50 us", "p99 us", "samples");
+  // The profile asks for 4 MiB socket buffers; the kernel grants at most rmem_max.
+  const long rmem_max = read_sysctl("/proc/sys/net/core/rmem_max");
+  std::printf("# net.core.rmem_max = %ld bytes%s\n", rmem_max,
+              rmem_max < 4194304 ? " (below the profile's 4 MiB: large samples will be dropped and repaired)" : "");
+  std::printf("%-6s | %-25s | %-25s | %-25s | %s\n", "size", "nadine wrapper (Fast DDS)", "raw Fast DDS 2.9",
+              "ddsperf (Cyclone 0.10)", "p50 ratio wrapper/raw, wrapper/ddsperf");
+  std::printf("%-6s | %7s %7s %9s | %7s %7s %9s | %7s %7s %9s |\n", "", "p50 us", "p99 us", "samples", "p50 us", "p99 us",
+              "samples", "p50 us", "p99 us", "samples");
   for (std::size_t size : {std::size_t{64}, std::size_t{100 * 1024}, std::size_t{1024 * 1024}}) {
-    const pid_t pong = fork();
-    if (pong == 0) {
-      execl(argv[0], argv[0], "pong", std::to_string(domain).c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
-    const Figures w = run_wrapper_case(domain, size, rate, duration);
-    kill(pong, SIGTERM);
-    waitpid(pong, nullptr, 0);
-    const Figures c = run_ddsperf_case(domain + 1, size, rate, duration);
-    std::printf("%-8s | %9.1f %9.1f %9zu | %9.1f %9.1f %9zu | %.2f\n", size_arg(size).c_str(), w.p50_us, w.p99_us, w.count,
-                c.p50_us, c.p99_us, c.count, c.p50_us > 0 ? w.p50_us / c.p50_us : 0.0);
+    const Figures w = with_pong(argv[0], "wrapper", domain, [&] { return run_wrapper_case(domain, size, rate, duration); });
+    const Figures r = with_pong(argv[0], "raw", domain + 1, [&] { return run_raw_case(domain + 1, size, rate, duration); });
+    const Figures c = run_ddsperf_case(domain + 2, size, rate, duration);
+    std::printf("%-6s | %7.1f %7.1f %9zu | %7.1f %7.1f %9zu | %7.1f %7.1f %9zu | %.2f %.2f\n", size_arg(size).c_str(),
+                w.p50_us, w.p99_us, w.count, r.p50_us, r.p99_us, r.count, c.p50_us, c.p99_us, c.count,
+                r.p50_us > 0 ? w.p50_us / r.p50_us : 0.0, c.p50_us > 0 ? w.p50_us / c.p50_us : 0.0);
     std::fflush(stdout);
   }
   return 0;

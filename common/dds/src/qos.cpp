@@ -32,8 +32,10 @@ void apply(const QosSpec& spec, Q& q) {
 DataWriterQos writer_qos(const QosSpec& spec) {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
   apply(spec, q);
-  // Large samples (video, 1 MiB) need asynchronous publishing to be fragmented without blocking.
-  q.publish_mode().kind = ASYNCHRONOUS_PUBLISH_MODE;
+  // Synchronous publishing (the vendor default): write() sends on the caller's thread. Fast DDS 2.9
+  // fragments large samples in this mode too, and the asynchronous thread hop measured 150-250 us
+  // per round trip on loopback (docs/performance.md, DDS).
+  q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
   return q;
 }
 
