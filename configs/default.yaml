@@ -35,6 +35,11 @@ sensors:
   audio:
     enabled: false
     kind: alsa          # the microphone once enabled; wav with `path:` plays a file
+    echo:
+      enabled: false      # wav/raw sources: mix the robot's own voice (speech/audio_out) in, as a room would
+      gain: 0.5           # amplitude at the microphone, 1 = as played
+      delay_ms: 30        # loudspeaker to microphone
+      max_buffer_ms: 30000
 
 # The vision service's section of configs/default.yaml (keys documented in services/vision/README.md).
 vision:

@@ -5,6 +5,7 @@
 
 #include "nadine/audio/audio_capture.h"
 #include "nadine/audio/audio_source.h"
+#include "nadine/audio/speaker_echo.h"
 #include "nadine/common/log.h"
 #include "nadine/dds/service_node.h"
 #include "nadine/video/video_source.h"
@@ -38,13 +39,29 @@ int main(int argc, char** argv) {
       nadine::log::info("video: {} as camera {}", feed->source().describe(), video_config.camera_id);
     }
     auto chunks = ndds::Publisher<nadine::AudioChunk>::create(ctx.participant(), ndds::topics::kAudioChunk).value();
-    std::unique_ptr<nadine::audio::AudioCapture> capture;
+    // sensors.audio.echo: the robot's own voice (speech/audio_out) mixed into the microphone, as a
+    // room would, so file sources test that the robot does not hear itself.
+    std::unique_ptr<nadine::audio::SpeakerEcho> echo;
+    std::unique_ptr<ndds::Subscriber<nadine::AudioChunk>> voice;
+    if (audio_enabled && audio_config.echo.enabled) {
+      echo = std::make_unique<nadine::audio::SpeakerEcho>(audio_config.echo);
+      voice = ndds::Subscriber<nadine::AudioChunk>::create(
+                  ctx.participant(), ndds::topics::kAudioOut,
+                  [&echo](const nadine::AudioChunk& c) {
+                    echo->add_playback(c.stamp(), c.sample_rate(), c.channels(), c.samples());
+                  })
+                  .value();
+      nadine::log::info("audio: the robot's voice is mixed in at gain {} after {} ms", audio_config.echo.gain,
+                        audio_config.echo.delay_ms);
+    }
+    std::unique_ptr<nadine::audio::AudioCapture> capture;  // after echo: its thread ends before echo goes
     if (audio_enabled) {
       auto source = nadine::audio::make_audio_source(audio_config, clock, nadine::audio::sleep_on_system_clock());
       if (!source) throw nadine::ConfigError("sensors.audio: " + source.error().message);
       nadine::log::info("audio: {}", (*source)->describe());
       capture = std::make_unique<nadine::audio::AudioCapture>(
           std::move(source).value(), std::chrono::milliseconds(audio_config.retry_ms), [&](nadine::audio::AudioChunk&& c) {
+            if (echo) echo->mix_into(c);
             nadine::AudioChunk out;
             out.mic_id(c.mic_id);
             out.seq(static_cast<uint32_t>(c.seq));
@@ -85,6 +102,11 @@ int main(int argc, char** argv) {
         },
         std::chrono::milliseconds(5));
     if (capture) capture->stop();
+    if (echo) {
+      const auto s = echo->stats();
+      nadine::log::info("audio echo: {} voice chunks, {} microphone chunks with voice, {} late frames, {} clipped",
+                        s.playback_chunks, s.mixed_chunks, s.late_frames, s.clipped_samples);
+    }
     return 0;
   });
 }

@@ -34,6 +34,7 @@ AudioSourceConfig read_audio_source_config(ConfigNode node) {
   node.get("trailing_silence_ms", c.trailing_silence_ms, 0, 60000);
   node.get("retry_ms", c.retry_ms, 10, 600000);
   node.get("alsa_buffer_ms", c.alsa_buffer_ms, 20, 5000);
+  c.echo = read_speaker_echo_config(node.child("echo"));
   if ((c.kind == "wav" || c.kind == "raw") && c.path.empty()) node.fail("path", "is required for a " + c.kind + " source");
   if (c.alsa_buffer_ms < 2 * c.chunk_ms) node.fail("alsa_buffer_ms", "must hold at least two chunks");
   node.finish();

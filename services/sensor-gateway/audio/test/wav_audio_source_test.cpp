@@ -121,6 +121,9 @@ TEST_CASE("the source config is read with checks and unknown keys are rejected",
   CHECK_THROWS_AS(read_audio_source_config(unknown.child("audio")), ConfigError);
   auto no_path = ConfigNode::parse("audio:\n  kind: wav\n");
   CHECK_THROWS_WITH(read_audio_source_config(no_path.child("audio")), Catch::Contains("path"));
+  // No audio section at all (sensor-gateway with its microphone off): the microphone, no file needed.
+  auto none = ConfigNode::parse("video: {}\n");
+  CHECK(read_audio_source_config(none.child("audio")).kind == "alsa");
   auto bad_rate = ConfigNode::parse("audio:\n  kind: alsa\n  sample_rate: 100\n");
   CHECK_THROWS_WITH(read_audio_source_config(bad_rate.child("audio")), Catch::Contains("out of range"));
 }

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "nadine/audio/audio_chunk.h"
+#include "nadine/audio/speaker_echo.h"
 #include "nadine/common/clock.h"
 #include "nadine/common/config.h"
 #include "nadine/common/result.h"
@@ -39,7 +40,7 @@ WaitUntil sleep_on_system_clock();
 WaitUntil advance_manual_clock(ManualClock& clock);
 
 struct AudioSourceConfig {
-  std::string kind = "wav";          // wav | raw | alsa
+  std::string kind = "alsa";         // wav | raw | alsa (the microphone, as configs/default.yaml says)
   std::uint16_t mic_id = 0;          // names the source on sensor/audio_chunk (its key)
   std::string path;                  // wav/raw: the file
   std::string device = "default";    // alsa: PCM name (default, hw:1,0, plughw:CARD=...)
@@ -51,9 +52,11 @@ struct AudioSourceConfig {
   std::uint32_t trailing_silence_ms = 1000;  // wav/raw: silence after the file, so the last turn ends
   std::uint32_t retry_ms = 2000;     // alsa: reopen interval after the device is missing or lost
   std::uint32_t alsa_buffer_ms = 200;  // alsa: ring buffer length (overruns beyond it are counted)
+  SpeakerEchoConfig echo;            // `echo:` the robot's own voice mixed in (simulated room, off by default)
 };
 
-// Reads one source's section (every key above), checks ranges and choices, rejects unknown keys.
+// Reads one source's section (every key above; `echo:` through read_speaker_echo_config), checks
+// ranges and choices, rejects unknown keys.
 AudioSourceConfig read_audio_source_config(ConfigNode node);
 
 // Builds the source named by `config.kind`. Not opened yet.
