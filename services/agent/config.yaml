@@ -22,7 +22,9 @@ agent:
   use_memory: true
   use_knowledge: true
   use_affect: true
-  contextualise: true            # rewrite the question with the history before retrieval
+  contextualise: auto            # question rewrite before retrieval: always | auto (only when the utterance refers back) | never
+  journal_turns: 200             # turns kept in <data_dir>/agent_turns.jsonl, republished at start (0 = off)
+  journal_max_age_s: 0           # republish only turns younger than this (0 = any age)
   session_timeout_ms: 30000      # a user gone this long ends the session
   greet_returning_users: true
   greet_new_users: true

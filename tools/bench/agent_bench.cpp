@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "nadine/agent/dialogue_manager.h"
@@ -25,10 +26,13 @@ using namespace nadine::agent;
 
 namespace {
 
-class InstantLlm final : public LlmPort {
+// A scripted model: waits `first_token` before answering (0: instantly), like a real one.
+class ScriptedLlm final : public LlmPort {
  public:
+  explicit ScriptedLlm(std::chrono::milliseconds first_token) : first_token_(first_token) {}
   Result<LlmReply> chat(const LlmRequest& request, const std::function<void(std::string_view)>& on_text,
                         const CancelToken&, std::chrono::milliseconds) override {
+    if (first_token_.count() > 0) std::this_thread::sleep_for(first_token_);
     LlmReply r;
     if (request.messages.front().content.rfind("Given a chat history", 0) == 0) {
       r.text = request.messages.back().content;  // the rewrite: the question as it is
@@ -42,6 +46,9 @@ class InstantLlm final : public LlmPort {
     }
     return r;
   }
+
+ private:
+  std::chrono::milliseconds first_token_;
 };
 
 class NoTools final : public ToolsPort {
@@ -71,10 +78,20 @@ double percentile(std::vector<double> v, double p) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int turns = 300, memories = 200;
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::string(argv[i]) == "--turns") turns = std::stoi(argv[++i]);
-    if (std::string(argv[i]) == "--memories") memories = std::stoi(argv[++i]);
+  int turns = 300, memories = 200, llm_ms = 0;
+  std::string contextualise = "auto";
+  bool refer_back = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--refer-back") refer_back = true;
+    else if (i + 1 < argc && a == "--turns") turns = std::stoi(argv[++i]);
+    else if (i + 1 < argc && a == "--memories") memories = std::stoi(argv[++i]);
+    else if (i + 1 < argc && a == "--llm-ms") llm_ms = std::stoi(argv[++i]);
+    else if (i + 1 < argc && a == "--contextualise") contextualise = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: nadine-bench-agent [--turns N] [--memories N] [--llm-ms MS] [--contextualise always|auto|never] [--refer-back]\n");
+      return 2;
+    }
   }
   const auto dir = std::filesystem::temp_directory_path() / ("nadine-bench-agent-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
@@ -107,14 +124,19 @@ int main(int argc, char** argv) {
     return 1;
   }
   auto memory_port = make_grpc_memory((*server)->address());
-  InstantLlm llm;
+  ScriptedLlm llm{std::chrono::milliseconds(llm_ms)};
   NoTools tools;
   FirstSegmentClock sink;
   AgentConfig config;
+  config.contextualise = contextualise;
   DialogueManager agent(config, llm, tools, *memory_port, sink, SystemClock::instance());
   std::vector<double> first_segment_ms, retrieve_ms;
   const char* questions[] = {"When is breakfast served?", "What did I tell you about my garden?", "When does the pool open?",
                              "Tell me about the museum tour", "Do you remember my cat?"};
+  if (refer_back) {  // two in five refer back to the conversation, so `auto` rewrites them
+    questions[2] = "And when does it open?";
+    questions[4] = "Is it far from here?";
+  }
   for (int i = 0; i < turns + 20; ++i) {
     sink.first = 0;
     const Nanos t0 = SystemClock::instance().now();
@@ -125,6 +147,8 @@ int main(int argc, char** argv) {
   }
   std::printf("# agent overhead: utterance -> first response segment, %d turns, zero-latency LLM, real memory store\n", turns);
   std::printf("# (contextualise call + parallel Retrieve of knowledge and episodic + prompt + streaming parse)\n");
+  std::printf("# model: %d ms to first token; contextualise %s%s\n", llm_ms, contextualise.c_str(),
+              refer_back ? "; 2 of 5 utterances refer back" : "");
   std::printf("first segment: p50 %.2f ms, p99 %.2f ms, max %.2f ms\n", percentile(first_segment_ms, 0.5),
               percentile(first_segment_ms, 0.99), percentile(first_segment_ms, 1.0));
   std::filesystem::remove_all(dir);

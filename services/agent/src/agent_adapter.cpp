@@ -11,6 +11,8 @@ AgentAdapter::AgentAdapter(std::shared_ptr<ndds::Participant> participant, const
   manager_ = std::make_unique<DialogueManager>(config, llm, tools, memory, *this, SystemClock::instance(), data_dir);
   responses_ = ndds::Publisher<nadine::RobotResponse>::create(participant, ndds::topics::kRobotResponse).value();
   turns_ = ndds::Publisher<nadine::DialogueTurn>::create(participant, ndds::topics::kDialogueTurn).value();
+  open_journal(config, data_dir);
+  turn_writer_ = std::thread([this] { run_turn_writer(); });
   status_ = ndds::Publisher<nadine::AgentStatus>::create(participant, ndds::topics::kAgentStatus).value();
   worker_ = std::thread([this] { run(); });
   utterances_ = ndds::Subscriber<nadine::Utterance>::create(participant, ndds::topics::kUtterance, [this](const nadine::Utterance& u) {
@@ -37,7 +39,12 @@ AgentAdapter::AgentAdapter(std::shared_ptr<ndds::Participant> participant, const
               if (s.state() == "finished" || s.state() == "interrupted") manager_->on_speech_finished(s.response_id());
             }).value();
   memory_events_ = ndds::Subscriber<nadine::MemoryEvent>::create(participant, ndds::topics::kMemoryEvent, [this](const nadine::MemoryEvent& e) {
-                     if (e.kind() == "forget") manager_->on_forget(e.user_id().to_string());
+                     if (e.kind() != "forget") return;
+                     manager_->on_forget(e.user_id().to_string());
+                     if (journal_) {
+                       if (auto forgot = journal_->forget(e.user_id().to_string()); !forgot)
+                         log::error("turn journal: cannot forget {}: {}", e.user_id().to_string(), forgot.error().message);
+                     }
                    }).value();
   on_status(AgentState::kIdle, "", "");
 }
@@ -50,6 +57,13 @@ AgentAdapter::~AgentAdapter() {
   }
   wake_.notify_all();
   if (worker_.joinable()) worker_.join();
+  // The turns said so far still go out (journalled first), then the writer ends.
+  {
+    std::lock_guard lock(turns_mutex_);
+    turns_stopping_ = true;
+  }
+  turns_wake_.notify_all();
+  if (turn_writer_.joinable()) turn_writer_.join();
   memory_events_.reset();
   speech_.reset();
   voice_.reset();
@@ -136,7 +150,63 @@ void AgentAdapter::on_segment(const ResponseSegment& s) {
   responses_->write(r);
 }
 
+void AgentAdapter::open_journal(const AgentConfig& config, const std::string& data_dir) {
+  if (config.journal_turns <= 0) return;
+  if (data_dir.empty()) {
+    log::warn("turn journal off: no data folder");
+    return;
+  }
+  TurnJournalOptions options;
+  options.keep_turns = static_cast<std::size_t>(config.journal_turns);
+  options.max_age_ns = static_cast<Nanos>(config.journal_max_age_s) * kNanosPerSecond;
+  auto opened = TurnJournal::open(data_dir + "/agent_turns.jsonl", options);
+  if (!opened) {
+    // Degraded, not dead: turns still go out, only the replay after a crash is lost.
+    log::error("turn journal off: {}", opened.error().message);
+    return;
+  }
+  journal_ = std::move(*opened);
+  // What the last run published may never have reached memory-store (it matched the old writer
+  // late, or not at all): say it again. Known turn ids are no-ops there.
+  const std::vector<TurnOut> replay = journal_->recent(wall_clock_now());
+  for (const auto& t : replay) write_turn(t);
+  log::info("turn journal {}: {} turns republished ({} lines, {} corrupt skipped)", journal_->path(), replay.size(),
+            journal_->lines_in_file(), journal_->skipped_lines());
+}
+
 void AgentAdapter::on_turn(const TurnOut& t) {
+  {
+    std::lock_guard lock(turns_mutex_);
+    turns_queue_.push_back(t);
+  }
+  turns_wake_.notify_one();
+}
+
+void AgentAdapter::run_turn_writer() {
+  while (true) {
+    std::vector<TurnOut> batch;
+    {
+      std::unique_lock lock(turns_mutex_);
+      turns_wake_.wait(lock, [&] { return turns_stopping_ || !turns_queue_.empty(); });
+      if (turns_queue_.empty()) return;  // stopping, and nothing left to say
+      batch.assign(std::make_move_iterator(turns_queue_.begin()), std::make_move_iterator(turns_queue_.end()));
+      turns_queue_.clear();
+    }
+    // On disk first: a turn the agent dies with is republished at the next start.
+    if (journal_) {
+      if (auto logged = journal_->append(batch); !logged) {
+        const long before = journal_failures_;
+        journal_failures_ += static_cast<long>(batch.size());
+        if (before == 0 || before / 100 != journal_failures_ / 100)
+          log::warn("turn journal append failed ({} turns unjournalled so far): {}", journal_failures_,
+                    logged.error().message);
+      }
+    }
+    for (const auto& t : batch) write_turn(t);
+  }
+}
+
+void AgentAdapter::write_turn(const TurnOut& t) {
   nadine::DialogueTurn turn;
   turn.turn_id(t.turn_id);
   turn.user_id(t.user_id);

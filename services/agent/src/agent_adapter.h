@@ -10,6 +10,7 @@
 #include <variant>
 
 #include "nadine/agent/dialogue_manager.h"
+#include "nadine/agent/turn_journal.h"
 #include "nadine/dds/endpoint.h"
 
 namespace nadine::agent {
@@ -30,8 +31,20 @@ class AgentAdapter final : public DialogueSink {
   void post(Job job);
   void run();
   void barge_in(const char* why);
+  void open_journal(const AgentConfig& config, const std::string& data_dir);
+  void write_turn(const TurnOut& turn);
+  void run_turn_writer();
 
   std::unique_ptr<DialogueManager> manager_;
+  std::unique_ptr<TurnJournal> journal_;  // null when off or unusable
+  long journal_failures_ = 0;               // turn writer thread only
+  // Turns go out through one writer thread: journal (one fdatasync for all that queued up), then
+  // publish, in order. The dialogue never waits for the disk.
+  std::mutex turns_mutex_;
+  std::condition_variable turns_wake_;
+  std::deque<TurnOut> turns_queue_;
+  bool turns_stopping_ = false;
+  std::thread turn_writer_;
   std::unique_ptr<dds::Publisher<nadine::RobotResponse>> responses_;
   std::unique_ptr<dds::Publisher<nadine::DialogueTurn>> turns_;
   std::unique_ptr<dds::Publisher<nadine::AgentStatus>> status_;

@@ -29,13 +29,24 @@ AgentConfig read_agent_config(ConfigNode node) {
   node.get("use_memory", c.use_memory);
   node.get("use_knowledge", c.use_knowledge);
   node.get("use_affect", c.use_affect);
-  node.get("contextualise", c.contextualise);
+  {
+    // A choice; the boolean this key used to be still means what it meant (true = every turn).
+    std::string mode = c.contextualise;
+    node.get("contextualise", mode);
+    if (mode == "true") mode = "always";
+    if (mode == "false") mode = "never";
+    if (mode != "always" && mode != "auto" && mode != "never")
+      node.fail("contextualise", "'" + mode + "' is not one of always, auto, never");
+    c.contextualise = mode;
+  }
   node.get("session_timeout_ms", c.session_timeout_ms, 1000, 3600000);
   node.get("greet_returning_users", c.greet_returning_users);
   node.get("greet_new_users", c.greet_new_users);
   node.get("greeting_new", c.greeting_new);
   node.get("greeting_returning", c.greeting_returning);
   node.get("greeting_recall", c.greeting_recall);
+  node.get("journal_turns", c.journal_turns, 0, 100000);
+  node.get("journal_max_age_s", c.journal_max_age_s, 0, 365 * 86400);
   node.get("gestures", c.gestures);
   node.get("apology", c.apology);
   node.get("timeout_apology", c.timeout_apology);

@@ -1,10 +1,14 @@
 #include "nadine/agent/dialogue_manager.h"
 
+#include <regex>
+
 #include <future>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 
+#include "nadine/agent/contextualise_policy.h"
 #include "nadine/common/log.h"
 
 namespace nadine::agent {
@@ -45,6 +49,15 @@ std::string user_line_of(const std::string& memory, const std::string& name, con
     const std::string speaker = trim(p.substr(0, colon));
     if (speaker == robot || speaker == "assistant" || speaker == "Nadine" || speaker == "robot") continue;
     std::string said = trim(p.substr(colon + 1));
+    // Something the person told, not a question, a greeting or thanks ("thank you goodbye" is no
+    // memory to greet anyone with); a greeting run into the sentence is dropped.
+    if (!said.empty() && said.back() == '?') continue;
+    static const std::regex leading_greeting(R"(^((hello|hi|hey|oh|well|so)\b[,!.]?\s*)+)", std::regex::icase);
+    said = std::regex_replace(said, leading_greeting, "");
+    static const std::regex small_talk(
+        R"(^((thank|thanks|you|very|much|goodbye|bye|good|morning|evening|night|ok|okay|yes|no|see|later|nadine)\b[,!.]?\s*)+$)",
+        std::regex::icase);
+    if (std::regex_match(said, small_talk)) continue;
     if (said.size() < 8) continue;
     if (said.size() > 120) said = said.substr(0, 117) + "...";
     return said;
@@ -328,10 +341,34 @@ void DialogueManager::handle_utterance(const UtteranceIn& utterance, const Cance
   publish_turn(user_id, turn.session_id, "user", text, false);
   set_status(AgentState::kThinking, user_id, turn.session_id);
 
-  // 1. Contextualise: rewrite the question with the history (skipped on the first turn).
+  // 1-2. Contextualise and retrieve (memory.md §4-5). The rewrite costs a whole LLM round trip
+  // before retrieval, so `auto` rewrites only an utterance that refers back to the conversation,
+  // and then retrieves with the raw utterance meanwhile: the rewrite can only add passages.
+  using PassageList = Result<std::vector<Passage>>;
+  struct Retrieval {
+    std::future<PassageList> knowledge;
+    std::future<PassageList> episodic;
+  };
+  // Knowledge and this user's memories, in parallel, for one query.
+  auto start_retrieval = [&](std::string query_text) {
+    const auto budget = std::min(remaining(), std::chrono::milliseconds(config_.retrieve_timeout_ms));
+    Retrieval r;
+    r.knowledge = std::async(std::launch::async, [this, user_id, query_text, budget]() -> PassageList {
+      if (!config_.use_knowledge || config_.knowledge_k == 0) return std::vector<Passage>{};
+      return memory_.retrieve(user_id, query_text, config_.knowledge_k, MemoryKind::kKnowledge, false, budget);
+    });
+    r.episodic = std::async(std::launch::async, [this, user_id, query_text, budget]() -> PassageList {
+      if (!config_.use_memory || config_.episodic_k == 0) return std::vector<Passage>{};
+      return memory_.retrieve(user_id, query_text, config_.episodic_k, MemoryKind::kEpisodic, false, budget);
+    });
+    return r;
+  };
+  const RewritePlan plan = plan_rewrite(config_.contextualise, !history.empty(), text);
   std::string query = text;
+  std::optional<Retrieval> raw_retrieval;
+  if (plan != RewritePlan::kSequential) raw_retrieval = start_retrieval(text);
   const Nanos t_ctx = clock_.now();
-  if (config_.contextualise && !history.empty()) {
+  if (plan != RewritePlan::kNone) {
     LlmRequest r;
     r.messages = build_contextualiser(trim_history(history, config_.history_token_budget), text);
     r.temperature = 0;
@@ -339,24 +376,33 @@ void DialogueManager::handle_utterance(const UtteranceIn& utterance, const Cance
     auto rewrite = llm_.chat(r, [](std::string_view) {}, cancel,
                              std::min(remaining(), std::chrono::milliseconds(config_.contextualise_timeout_ms)));
     if (rewrite) query = clean_rewrite(rewrite->text, text);
+    turn.timings.contextualise_ms = ms_between(t_ctx, clock_.now());
   }
-  turn.timings.contextualise_ms = ms_between(t_ctx, clock_.now());
-
-  // 2. Retrieve knowledge and this user's memories, in parallel.
+  // Retrieve time: what the turn waits for retrieval once the rewrite is done.
   const Nanos t_ret = clock_.now();
-  const auto retrieve_budget = std::min(remaining(), std::chrono::milliseconds(config_.retrieve_timeout_ms));
-  auto knowledge = std::async(std::launch::async, [&]() -> Result<std::vector<Passage>> {
-    if (!config_.use_knowledge || config_.knowledge_k == 0) return std::vector<Passage>{};
-    return memory_.retrieve(user_id, query, config_.knowledge_k, MemoryKind::kKnowledge, false, retrieve_budget);
-  });
-  auto episodic = std::async(std::launch::async, [&]() -> Result<std::vector<Passage>> {
-    if (!config_.use_memory || config_.episodic_k == 0) return std::vector<Passage>{};
-    return memory_.retrieve(user_id, query, config_.episodic_k, MemoryKind::kEpisodic, false, retrieve_budget);
-  });
-  auto k = knowledge.get();
-  auto e = episodic.get();
-  if (k) inputs.knowledge = *k; else log::warn("knowledge retrieval failed: {}", k.error().message);
-  if (e) inputs.episodic = *e; else log::warn("memory retrieval failed: {}", e.error().message);
+  std::optional<Retrieval> rewritten_retrieval;
+  if (query != text || plan == RewritePlan::kSequential) rewritten_retrieval = start_retrieval(query);
+  // One kind's passages: the raw and the rewritten query's lists merged; a failed one is left out.
+  auto gather = [&](std::future<PassageList> Retrieval::*kind, std::vector<Passage>& out, int k, const char* what) {
+    std::vector<std::vector<Passage>> lists;
+    std::string error;
+    for (std::optional<Retrieval>* r : {&raw_retrieval, &rewritten_retrieval}) {
+      if (!*r) continue;
+      PassageList result = ((**r).*kind).get();
+      if (result) {
+        lists.push_back(std::move(*result));
+      } else {
+        error = result.error().message;
+      }
+    }
+    if (lists.empty()) {
+      log::warn("{} retrieval failed: {}", what, error);
+      return;
+    }
+    out = lists.size() == 1 ? lists.front() : merge_passages(lists[0], lists[1], k);
+  };
+  gather(&Retrieval::knowledge, inputs.knowledge, config_.knowledge_k, "knowledge");
+  gather(&Retrieval::episodic, inputs.episodic, config_.episodic_k, "memory");
   turn.timings.retrieve_ms = ms_between(t_ret, clock_.now());
   {
     nlohmann::json retrieved = {{"query", query}, {"knowledge", nlohmann::json::array()}, {"memories", nlohmann::json::array()}};

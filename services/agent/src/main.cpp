@@ -12,9 +12,10 @@ int main(int argc, char** argv) {
     auto tools = nadine::agent::make_grpc_tools(config.tools_address);
     auto memory = nadine::agent::make_grpc_memory(config.memory_address);
     nadine::agent::AgentAdapter adapter(ctx.participant(), config, *llm, *tools, *memory, ctx.data_dir());
-    nadine::log::info("llm {}, tools {}, memory {}; tools {}, memory {}, knowledge {}, affect {}", config.llm_address,
-                      config.tools_address, config.memory_address, config.use_tools ? "on" : "off",
-                      config.use_memory ? "on" : "off", config.use_knowledge ? "on" : "off", config.use_affect ? "on" : "off");
+    nadine::log::info("llm {}, tools {}, memory {}; tools {}, memory {}, knowledge {}, affect {}; contextualise {}, journal {} turns",
+                      config.llm_address, config.tools_address, config.memory_address, config.use_tools ? "on" : "off",
+                      config.use_memory ? "on" : "off", config.use_knowledge ? "on" : "off", config.use_affect ? "on" : "off",
+                      config.contextualise, config.journal_turns);
     ctx.activate();
     ctx.spin([&] { adapter.tick(); }, std::chrono::milliseconds(500));
     return 0;

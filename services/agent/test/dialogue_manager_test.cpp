@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <set>
 
 #include "fakes.h"
 #include "nadine/agent/dialogue_manager.h"
@@ -52,7 +53,7 @@ TEST_CASE("the prompt has the paper's structure: persona, blocks, history, the u
   rig.memory.knowledge = {{"k1", "Breakfast is served from 6:30 to 10:30.", "hotel_faq.md", 1, 0, 0}};
   rig.llm.replies.push_back({{answer_json("Hi.")}});
   rig.say("u-1", "Hello there");
-  rig.llm.replies.push_back({{"When is breakfast?"}});  // the contextualiser's rewrite
+  // Self-contained: no rewrite call in the default (auto) mode.
   rig.llm.replies.push_back({{answer_json("From half past six.")}});
   rig.say("u-1", "When is breakfast?");
   const auto prompt = rig.agent->last_prompt();
@@ -80,7 +81,11 @@ TEST_CASE("the contextualiser is skipped on the first turn and used after") {
   rig.say("u-1", "which ones are good?");
   REQUIRE(rig.llm.requests.size() == 3);
   CHECK(rig.llm.requests[1].messages[0].content.rfind("Given a chat history", 0) == 0);
-  CHECK(rig.memory.queries.back().second == "Which beaches near the sea are good?");
+  // Retrieval ran with the rewrite (and, in auto mode, with the raw utterance meanwhile).
+  std::set<std::string> queries;
+  for (const auto& [user, query] : rig.memory.queries) queries.insert(query);
+  CHECK(queries.count("Which beaches near the sea are good?") == 1);
+  CHECK(queries.count("which ones are good?") == 1);
 }
 
 TEST_CASE("each ablation switch removes exactly its block") {
@@ -257,6 +262,29 @@ TEST_CASE("a user's name told in one session greets them in the next, with a mem
   CHECK(has(rig.sink.spoken(), "Welcome back, Mei!"));
   CHECK(has(rig.sink.spoken(), "I grow tomatoes"));
   CHECK(rig.sink.segments.back().category == "greeting");
+}
+
+TEST_CASE("the welcome-back recall is something the person told, not a question or a goodbye") {
+  Rig rig;
+  rig.agent->on_user_state({"u-7", "", true, true, "neutral", 0, true});
+  rig.llm.replies.push_back({{answer_json("Nice to meet you, Sarah.")}});
+  rig.say("u-7", "My name is Sarah");
+  rig.agent->on_user_state({"u-7", "", false, false, "neutral", 0, false});
+  rig.clock.advance_ms(rig.config.session_timeout_ms + 1);
+  rig.agent->tick();
+  // Newest window first, as the store re-ranks by recency: it holds only a question and a goodbye.
+  rig.memory.episodic["u-7"] = {
+      {"seg-2", "[2026-12-13T03:52:00Z Sunday 13 December 2026]\nu-7: what is the weather in geneva today?\n"
+                "Nadine: The weather service is not reachable.\nu-7: thank you goodbye\nNadine: Goodbye, Sarah!", "s1", 1, 0, 0},
+      {"seg-1", "[2026-12-13T03:50:00Z Sunday 13 December 2026]\nNadine: What's your name?\n"
+                "u-7: hello my name is sarah and i grow tomatoes in my garden\nNadine: Nice to meet you, Sarah.", "s1", 0.9, 0, 0}};
+  rig.sink.segments.clear();
+  rig.agent->on_user_state({"u-7", "", true, false, "happiness", 0.8, true});
+  const std::string spoken = rig.sink.spoken();
+  CHECK(has(spoken, "Welcome back, Sarah!"));
+  CHECK(has(spoken, "\"my name is sarah and i grow tomatoes in my garden\""));
+  CHECK_FALSE(has(spoken, "goodbye"));
+  CHECK_FALSE(has(spoken, "weather"));
 }
 
 TEST_CASE("a farewell ends the session and closes its memory window") {

@@ -39,7 +39,10 @@ struct AgentConfig {
   bool use_memory = true;              // long-term (episodic) memories
   bool use_knowledge = true;
   bool use_affect = true;              // the robot's emotion and mood block
-  bool contextualise = true;           // rewrite the question with the history before retrieval
+  // Rewrite the question with the history before retrieval (memory.md §4): always (every turn
+  // with history), auto (only when the utterance refers back to the conversation; the raw
+  // utterance is retrieved in parallel with the rewrite), never. YAML true/false mean always/never.
+  std::string contextualise = "auto";
 
   // Sessions.
   int session_timeout_ms = 30000;      // a user gone this long ends the session
@@ -48,6 +51,11 @@ struct AgentConfig {
   std::string greeting_new = "Hello! I'm {robot}. What's your name?";
   std::string greeting_returning = "Welcome back, {name}!";
   std::string greeting_recall = "Last time you told me: \"{memory}\"";
+
+  // Turn journal (<data_dir>/agent_turns.jsonl): the newest turns republished on dialogue/turn at
+  // start, so none is lost when the agent dies before memory-store has matched it. 0 = off.
+  int journal_turns = 200;
+  int journal_max_age_s = 0;           // 0: replay the kept turns whatever their age
 
   std::vector<std::string> gestures = {"none", "nod", "wave", "bow", "shrug", "head_tilt", "head_shake", "think"};
   std::string apology = "Sorry, I couldn't work that out just now.";
