@@ -1,5 +1,7 @@
 # The demo robot: the embedded defaults, offline, plus the weather tool switched on with no network
 # behind it (its URLs point at a closed local port), so the robot has to say it cannot reach it.
+# sensor-gateway is not launched: the demo is the camera and the microphone (it publishes
+# sensor/video_frame and sensor/audio_chunk as sensor-gateway would from real devices).
 # nadine-demo replaces robot.data_dir with a fresh directory and passes --domain to every service.
 robot:
   name: Nadine
@@ -18,9 +20,9 @@ services:
     - animation-engine
     - actuator-sim
     - actuator-bridge
-    - sensor-gateway
     - vision
     - asr-bridge
+    - dashboard
 
 tools:
   weather:

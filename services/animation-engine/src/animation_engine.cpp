@@ -370,6 +370,7 @@ void AnimationEngine::advance_speech_locked(Nanos now, TickResult& out) {
       ev.segment_index = u.segment.segment_index;
       ev.is_last_segment = u.segment.is_last_segment;
       ev.state = SpeechState::kFinished;
+      ev.text = u.segment.text;  // so a listener knows which segment ended (the last one ends the turn)
       ev.stamp = end;
       ev.audio_offset_ns = u.response_offset + (end - u.anchor);
       out.events.push_back(std::move(ev));

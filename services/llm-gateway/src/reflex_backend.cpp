@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdint>
 #include <regex>
+#include <set>
+#include <sstream>
 
 namespace nadine::llm {
 namespace {
@@ -294,6 +296,138 @@ ReflexDecision phrase_tool_result(const ChatRequest& request, const PromptView& 
   return d;
 }
 
+
+std::vector<std::string> split_words(const std::string& normalised) {
+  std::vector<std::string> words;
+  std::istringstream in(normalised);
+  std::string w;
+  while (in >> w) words.push_back(w);
+  return words;
+}
+
+// ---- recalling what a person said, from the LONG-TERM MEMORIES entries ----
+
+std::string regex_escape(const std::string& text) {
+  static const std::regex special(R"([.^$|()\[\]{}*+?\\])");
+  return std::regex_replace(text, special, R"(\$&)");
+}
+
+// The person's own statements in one remembered conversation. Entries are memory windows as the
+// agent shows them: "[date] Nadine: text u-7: text ..." (speakers are the robot's name and the
+// user's id or name), or older "text / Nadine: text" lines where the first part is the person's.
+// Questions, greetings and thanks are not statements.
+std::vector<std::string> user_statements(const std::string& memory, const PromptView& view, const std::string& robot_name) {
+  static const std::regex header(R"(^\s*\[[^\]]*\]\s*)");
+  const std::string entry = std::regex_replace(memory, header, "");
+  std::string labels = regex_escape(robot_name);
+  for (const auto& label : {view.user_id, view.user_name}) {
+    if (!label.empty()) labels += "|" + regex_escape(label);
+  }
+  const std::regex tag("(^|\\s)(" + labels + "): ");
+  struct Turn {
+    bool by_user;
+    std::string text;
+  };
+  std::vector<Turn> turns;
+  std::size_t last_end = 0;
+  bool last_by_user = true;  // text before any speaker tag is the person's (the older format)
+  for (auto it = std::sregex_iterator(entry.begin(), entry.end(), tag); it != std::sregex_iterator(); ++it) {
+    turns.push_back({last_by_user, entry.substr(last_end, static_cast<std::size_t>(it->position()) - last_end)});
+    last_by_user = (*it)[2].str() != robot_name;
+    last_end = static_cast<std::size_t>(it->position() + it->length());
+  }
+  turns.push_back({last_by_user, entry.substr(last_end)});
+
+  std::vector<std::string> statements;
+  static const std::regex sentence(R"([^.!?]+[.!?]*)");
+  for (const auto& turn : turns) {
+    if (!turn.by_user) continue;
+    std::string text = trim(turn.text);
+    while (!text.empty() && (text.back() == '/' || std::isspace(static_cast<unsigned char>(text.back())))) text.pop_back();
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), sentence); it != std::sregex_iterator(); ++it) {
+      std::string one = trim(it->str());
+      if (one.empty() || one.back() == '?') continue;
+      const std::string n = normalise(one);
+      static const std::regex small_talk(R"(^ ((hello|hi|hey|thanks|thank|you|very|much|goodbye|bye|good|morning|evening|ok|okay|yes|no|nadine) )+$)");
+      if (std::regex_match(n, small_talk)) continue;
+      // Leading greetings are not part of what was told ("hello my name is ..." from a speech recogniser).
+      static const std::regex leading_greeting(R"(^((hello|hi|hey|oh|well|so|nadine)\b[,!]?\s*)+)", std::regex::icase);
+      one = std::regex_replace(one, leading_greeting, "");
+      const std::string rest = normalise(one);
+      if (std::count(rest.begin(), rest.end(), ' ') < 4) continue;  // fewer than three words
+      while (!one.empty() && (one.back() == '.' || one.back() == '!')) one.pop_back();
+      statements.push_back(one);
+    }
+  }
+  return statements;
+}
+
+// "I grow tomatoes in my garden" -> "you grow tomatoes in your garden".
+std::string in_second_person(const std::string& statement) {
+  static const std::vector<std::pair<std::string, std::string>> swaps = {
+      {"i", "you"},        {"me", "you"},        {"my", "your"},      {"mine", "yours"},   {"myself", "yourself"},
+      {"i'm", "you're"},   {"i've", "you've"},   {"i'll", "you'll"},  {"i'd", "you'd"},    {"am", "are"},
+      {"we", "you"},       {"our", "your"},      {"us", "you"}};
+  std::istringstream words(statement);
+  std::string word, out, previous;
+  while (words >> word) {
+    std::size_t end = word.size();
+    while (end > 0 && !std::isalnum(static_cast<unsigned char>(word[end - 1])) && word[end - 1] != '\'') --end;
+    const std::string core = lower(word.substr(0, end)), tail = word.substr(end);
+    std::string replaced = word;
+    for (const auto& [from, to] : swaps) {
+      if (core != from) continue;
+      if (from == "am" && previous != "i") break;  // "I am" only
+      replaced = to + tail;
+      break;
+    }
+    if (core == "was" && previous == "i") replaced = "were" + tail;
+    out += (out.empty() ? "" : " ") + replaced;
+    previous = core;
+  }
+  return out;
+}
+
+// The statements that answer `question` best (shared words), else the first ones; at most two.
+std::string recall_answer(const std::vector<std::string>& memories, const PromptView& view, const std::string& robot_name,
+                          const std::string& question) {
+  static const std::set<std::string> function_words = {"what", "tell", "told", "about", "remember", "that", "this", "your",
+                                                       "have", "with", "know", "does", "when", "time", "last", "recall"};
+  std::vector<std::string> asked;
+  for (const auto& w : split_words(normalise(question))) {
+    if (w.size() >= 4 && !function_words.count(w)) asked.push_back(w);
+  }
+  auto related = [](const std::string& a, const std::string& b) {  // garden ~ gardens, tomato ~ tomatoes
+    const std::size_t shorter = std::min(a.size(), b.size());
+    return shorter >= 4 && a.compare(0, shorter, b, 0, shorter) == 0;
+  };
+  std::vector<std::pair<int, std::string>> scored;
+  for (const auto& memory : memories) {
+    for (const auto& statement : user_statements(memory, view, robot_name)) {
+      int score = 0;
+      for (const auto& w : split_words(normalise(statement))) {
+        for (const auto& a : asked) score += related(w, a) ? 1 : 0;
+      }
+      bool seen = false;
+      for (const auto& [_, s] : scored) seen = seen || s == statement;
+      if (!seen) scored.emplace_back(score, statement);
+    }
+  }
+  if (scored.empty()) return "";
+  std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::string said;
+  for (std::size_t i = 0; i < scored.size() && i < 2; ++i) {
+    if (i > 0 && scored[0].first > 0 && scored[i].first == 0) break;  // only what relates, when something does
+    std::string s = in_second_person(scored[i].second);
+    const std::string first = lower(s.substr(0, s.find(' ')));
+    static const std::set<std::string> lower_starts = {"you", "your", "you're", "you've", "you'll", "you'd", "yours",
+                                                       "the", "a", "an", "it", "there", "this", "that"};
+    if (lower_starts.count(first)) s[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(s[0])));
+    said += (i == 0 ? "" : ", and that ") + s;
+  }
+  return "You told me that " + said + ".";
+}
+
 }  // namespace
 
 // --- prompt reading ---
@@ -408,15 +542,13 @@ ReflexDecision decide(const ChatRequest& request, const ReflexConfig& config) {
     if (view.memories.empty()) {
       d.answer = answer(view, "I don't have any memories of our conversations yet.", "question", "neutral", 0.0, {"none"});
     } else {
-      std::string recalled;
-      for (std::size_t i = 0; i < view.memories.size() && i < 2; ++i) {
-        std::string entry = view.memories[i];
-        const auto slash = entry.find(" / ");  // keep the user's side of the exchange
-        if (slash != std::string::npos) entry = entry.substr(0, slash);
-        if (!entry.empty() && entry.back() != '.' && entry.back() != '!' && entry.back() != '?') entry += ".";
-        recalled += (recalled.empty() ? "" : " And: ") + entry;
+      const std::string recalled = recall_answer(view.memories, view, config.robot_name, text);
+      if (recalled.empty()) {
+        d.answer = answer(view, "We have talked before, but I don't remember you telling me about yourself.", "question",
+                          "neutral", 0.0, {"none"});
+      } else {
+        d.answer = answer(view, "Yes, I remember. " + recalled, "question", "happiness", 0.4, {"nod", "smile", "none"});
       }
-      d.answer = answer(view, "Yes, I remember. " + recalled, "question", "happiness", 0.4, {"nod", "smile", "none"});
     }
     return d;
   }

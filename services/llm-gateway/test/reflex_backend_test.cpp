@@ -119,7 +119,7 @@ TEST_CASE("reflex answers a remembered name and memories from the prompt") {
 
   const Reply recall = run(turn("Do you remember what I told you last time?", memories));
   const std::string said = recall.answer["response"];
-  CHECK_THAT(said, Catch::Contains("My daughter Lin starts school next week."));
+  CHECK_THAT(said, Catch::Contains("You told me that your daughter Lin starts school next week"));
   CHECK(said.find("How exciting") == std::string::npos);  // its own half is not repeated
 
   const Reply nothing = run(turn("Do you remember me?", "none", "user_id: u-9 | new user"));
@@ -240,4 +240,37 @@ TEST_CASE("reflex embeddings are deterministic, normalised and similar for simil
   };
   CHECK(dot(r->embeddings[0], r->embeddings[0]) == Approx(1.0));
   CHECK(dot(r->embeddings[0], r->embeddings[2]) > dot(r->embeddings[0], r->embeddings[3]));
+}
+
+TEST_CASE("reflex recalls the person's own words from memory windows, in the second person") {
+  // Memory windows as the memory store writes them and the agent flattens them into the prompt.
+  const std::string memories =
+      "[1] (2026-12-13 08:13) [2026-12-13T08:13:27Z Sunday 13 December 2026] Nadine: Hello! I'm Nadine. What's your name? "
+      "u-sarah: Hello! My name is Sarah and I grow tomatoes in my garden. Nadine: Nice to meet you, Sarah! "
+      "u-sarah: I also love hiking in the mountains. Nadine: That sounds lovely. u-sarah: When is the gallery open?\n"
+      "[2] (2026-12-13 08:14) [2026-12-13T08:13:27Z Sunday 13 December 2026] Nadine: Here is the weather. "
+      "u-sarah: Thank you, goodbye! Nadine: Goodbye, Sarah!";
+  const std::string user_data = "user_id: u-sarah | name: Sarah | returning user";
+
+  const std::string garden = run(turn("What did I tell you about my garden?", memories, user_data)).answer["response"];
+  CHECK_THAT(garden, Catch::Contains("You told me that your name is Sarah and you grow tomatoes in your garden."));
+  CHECK(garden.find("hiking") == std::string::npos);  // only what relates to the question
+  for (const char* absent : {"2026", "Nadine", "Nice to meet", "goodbye", "gallery", "u-sarah"}) {
+    CHECK(garden.find(absent) == std::string::npos);
+  }
+
+  // Nothing in the question relates: the first things said.
+  const std::string any = run(turn("Do you remember me?", memories, user_data)).answer["response"];
+  CHECK_THAT(any, Catch::Contains("your name is Sarah and you grow tomatoes in your garden, and that you also love hiking"));
+
+  // A speech recogniser's words: no punctuation, the greeting run into the sentence.
+  const std::string heard = run(turn("what did i tell you about my garden",
+                                     "[1] (2026-12-13 08:13) u-sarah: hello my name is sarah and i grow tomatoes in my garden",
+                                     user_data)).answer["response"];
+  CHECK_THAT(heard, Catch::Contains("You told me that your name is sarah and you grow tomatoes in your garden."));
+
+  // Only small talk remembered: said honestly.
+  const std::string small = run(turn("Do you remember me?", "[1] (2026-12-13 08:14) u-sarah: Hi! Nadine: Hello!", user_data))
+                                .answer["response"];
+  CHECK_THAT(small, Catch::Contains("don't remember you telling me"));
 }

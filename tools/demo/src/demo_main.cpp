@@ -1,6 +1,10 @@
 // nadine-demo (`nadine demo [--text]`): starts the whole mesh offline as supervised children,
 // ingests the demo knowledge base, then plays configs/demo/scenario.yaml as "the world" (people
 // arriving, speaking, leaving) and checks every reply against the step's expectations.
+// Without --text the visitors reach the robot through its senses: the demo shows their faces to the
+// camera (sensor/video_frame) and speaks their lines with flite into the microphone
+// (sensor/audio_chunk), so vision enrols and recognises them and asr-bridge hears them; the demo
+// learns each visitor's user id from vision's perception/user_state.
 // Exit code 0 only when every step held. With --chaos each say-step is preceded by a SIGKILL of
 // the next service in turn; the step runs only once the supervisor restarted it and its heartbeat
 // is active again, and at the end every user turn must be in the memory store's data
@@ -32,6 +36,7 @@
 #include "nadine/dds/endpoint.h"
 #include "nadine/dds/environment.h"
 #include "scenario.h"
+#include "world_sensors.h"
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
@@ -42,11 +47,14 @@ using SteadyClock = std::chrono::steady_clock;
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: nadine-demo [--text] [--keep-running] [--chaos] [--config FILE] [--scenario FILE]
+constexpr const char* kUsage = R"(usage: nadine-demo [--text] [--once | --keep-running] [--chaos] [--config FILE] [--scenario FILE]
                    [--knowledge DIR] [--domain N] [--bin-dir DIR] [--data-dir DIR]
-  --text          the person types (perception/utterance); the default audio path is not wired yet
-                  and falls back to text with a notice
-  --keep-running  leave the mesh up after the scenario (talk to it with `nadine chat`); Ctrl-C stops
+  --text          the person types (perception/utterance and perception/user_state are written by
+                  the demo); default: faces shown to the camera, lines spoken by flite into the
+                  microphone, through vision and asr-bridge
+  --once          exit after the scenario (the default when stdin is not a terminal)
+  --keep-running  leave the mesh and the dashboard up after the scenario, and talk to the robot
+                  from this terminal (or with `nadine chat`); Ctrl-C stops. The default on a terminal
   --chaos         before each spoken step SIGKILL the next service in turn and wait for its restart;
                   at the end every user turn must be in the memory store (nadine-memory export)
   --config        robot config (default configs/demo/robot.yaml); robot.data_dir is replaced by a
@@ -61,6 +69,7 @@ const std::set<std::string> kNoHeartbeat = {"actuator-sim"};
 struct Options {
   bool text = false;
   bool keep_running = false;
+  bool once = false;
   bool chaos = false;
   std::string config;
   std::string scenario;
@@ -167,6 +176,8 @@ struct Reply {
   float agent_total_ms = 0;
   float agent_first_token_ms = 0;
   std::string retrieved_json;
+  std::string response_id;
+  std::string last_spoken;  // the last segment with words: its speech ends the robot's turn
 };
 
 Reply collect_reply(nadine::dds::Subscriber<nadine::RobotResponse>& responses, const std::string& user,
@@ -181,9 +192,11 @@ Reply collect_reply(nadine::dds::Subscriber<nadine::RobotResponse>& responses, c
     if (!utterance_id.empty() && r->utterance_id() != utterance_id) continue;
     if (!response_id.empty() && r->response_id() != response_id) continue;
     response_id = r->response_id();
+    reply.response_id = response_id;
     if (reply.first_segment_ms < 0) reply.first_segment_ms = ms_since(start);
     if (!reply.text.empty() && !r->text().empty()) reply.text += " ";
     reply.text += r->text();
+    if (!r->text().empty()) reply.last_spoken = r->text();
     if (r->is_last_segment()) {
       reply.complete = true;
       reply.done_ms = ms_since(start);
@@ -201,6 +214,48 @@ Reply collect_reply(nadine::dds::Subscriber<nadine::RobotResponse>& responses, c
     }
   }
   return reply;
+}
+
+// Waits for the robot to finish (or break off) speaking a reply: the animation engine speaks each
+// segment in turn, so the turn ends with the speech of the last segment that has words.
+bool wait_speech_done(nadine::dds::Subscriber<nadine::RobotSpeech>& speech, const Reply& reply,
+                      std::chrono::milliseconds timeout) {
+  return speech
+      .wait_for([&](const nadine::RobotSpeech& e) {
+        if (e.response_id() != reply.response_id) return false;
+        return e.state() == "interrupted" || (e.state() == "finished" && e.text() == reply.last_spoken);
+      }, timeout)
+      .has_value();
+}
+
+std::string lowercase(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+bool on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  std::string dir;
+  while (std::getline(dirs, dir, ':')) {
+    if (!dir.empty() && access((fs::path(dir) / program).c_str(), X_OK) == 0) return true;
+  }
+  return false;
+}
+
+// Why the visitors cannot come through the camera and microphone here ("" when they can).
+std::string why_no_senses(const Scenario& scenario, const fs::path& bin_dir) {
+  for (const char* service : {"vision", "asr-bridge"}) {
+    if (!fs::exists(bin_dir / service)) return std::string(service) + " is not built";
+  }
+  if (!on_path("flite")) return "flite is not installed (Debian package flite)";
+  for (const Step& step : scenario.steps) {
+    if (step.kind != StepKind::kArrive) continue;
+    const auto person = scenario.people.find(step.user);
+    if (person == scenario.people.end() || person->second.face_image.empty()) return "the scenario gives " + step.user + " no face";
+    if (!fs::exists(person->second.face_image)) return person->second.face_image + " is missing";
+  }
+  return "";
 }
 
 nadine::UserState presence(const std::string& user, bool present) {
@@ -287,6 +342,16 @@ int run(const Options& opt) {
     return run_capture({(bin_dir / "nadine-memory").string(), "--data-dir", memory_dir.string(), "export", user});
   };
 
+  // Through the senses unless typed, or unless this machine cannot (then say why and type).
+  bool senses = !opt.text;
+  if (senses) {
+    const std::string why = why_no_senses(*scenario, bin_dir);
+    if (!why.empty()) {
+      std::printf("(the visitors cannot reach the camera and microphone: %s; they type instead, as with --text)\n", why.c_str());
+      senses = false;
+    }
+  }
+
   // Children.
   std::vector<nadine::cli::ChildSpec> children;
   std::vector<std::string> heartbeat_names;
@@ -300,7 +365,7 @@ int run(const Options& opt) {
       if (item["args"]) extra = item["args"].as<std::vector<std::string>>();
       if (item["restart"]) spec.restart = item["restart"].as<bool>();
     }
-    if (opt.text && (spec.name == "asr-bridge" || spec.name == "sensor-gateway" || spec.name == "vision")) continue;
+    if (!senses && (spec.name == "asr-bridge" || spec.name == "sensor-gateway" || spec.name == "vision")) continue;
     const fs::path exe = bin_dir / spec.name;
     if (!fs::exists(exe)) {
       std::printf("(%s is not built in %s; skipped)\n", spec.name.c_str(), bin_dir.c_str());
@@ -324,7 +389,8 @@ int run(const Options& opt) {
 
   std::printf("\033[1m%s\033[0m\n", scenario->title.c_str());
   std::printf("domain %d, data %s, bin %s\n", domain, data_dir.c_str(), bin_dir.c_str());
-  if (!opt.text) std::printf("(the audio path is not wired into the demo yet: the person types, as with --text)\n");
+  std::printf("%s\n", senses ? "visitors come through the senses: faces to the camera (vision), voices by flite to the microphone (asr-bridge)"
+                              : "visitors are typed: the demo writes perception/user_state and perception/utterance");
   std::fflush(stdout);
 
   auto participant = nadine::dds::Participant::create(domain, "nadine-demo");
@@ -351,7 +417,17 @@ int run(const Options& opt) {
   auto responses = nadine::dds::Subscriber<nadine::RobotResponse>::create(*participant, nadine::dds::topics::kRobotResponse).value();
   auto turns = nadine::dds::Subscriber<nadine::DialogueTurn>::create(*participant, nadine::dds::topics::kDialogueTurn).value();
   auto utterances = nadine::dds::Publisher<nadine::Utterance>::create(*participant, nadine::dds::topics::kUtterance).value();
-  auto people = nadine::dds::Publisher<nadine::UserState>::create(*participant, nadine::dds::topics::kUserState).value();
+  auto speech = nadine::dds::Subscriber<nadine::RobotSpeech>::create(*participant, nadine::dds::topics::kRobotSpeech).value();
+  // Typed visitors are written here; seen ones are read from vision.
+  std::unique_ptr<nadine::dds::Publisher<nadine::UserState>> people;
+  std::unique_ptr<nadine::dds::Subscriber<nadine::UserState>> seen;
+  std::unique_ptr<nadine::dds::Subscriber<nadine::Utterance>> heard;
+  if (senses) {
+    seen = nadine::dds::Subscriber<nadine::UserState>::create(*participant, nadine::dds::topics::kUserState).value();
+    heard = nadine::dds::Subscriber<nadine::Utterance>::create(*participant, nadine::dds::topics::kUtterance).value();
+  } else {
+    people = nadine::dds::Publisher<nadine::UserState>::create(*participant, nadine::dds::topics::kUserState).value();
+  }
 
   // The supervisor lives on its own thread; chaos reaches it under the mutex.
   std::ofstream service_log(data_dir / "services.log");
@@ -369,12 +445,35 @@ int run(const Options& opt) {
       supervisor.poll(50ms);
     }
   });
+  std::once_flag shut_down;
   auto shutdown = [&] {
-    stop_polling = true;
-    poller.join();
-    supervisor.stop_all();
-    service_log.flush();
+    std::call_once(shut_down, [&] {
+      stop_polling = true;
+      poller.join();
+      supervisor.stop_all();
+      service_log.flush();
+    });
   };
+  // Ctrl-C or SIGTERM at any point stops every child before the demo ends: a demo killed
+  // mid-scenario must not leave a robot running behind it.
+  nadine::install_stop_handlers();
+  std::atomic<bool> finished{false};
+  std::thread stop_watcher([&] {
+    while (!finished && !nadine::stop_requested()) std::this_thread::sleep_for(100ms);
+    if (finished) return;
+    std::printf("\nnadine-demo: stopping the services\n");
+    std::fflush(stdout);
+    shutdown();
+    std::_Exit(130);
+  });
+  struct WatcherJoin {
+    std::atomic<bool>& finished;
+    std::thread& thread;
+    ~WatcherJoin() {
+      finished = true;
+      if (thread.joinable()) thread.join();
+    }
+  } watcher_join{finished, stop_watcher};
 
   const auto boot = SteadyClock::now();
   std::vector<std::string> missing;
@@ -386,6 +485,13 @@ int run(const Options& opt) {
     return 1;
   }
   std::printf("mesh up: %zu services active in %.0f ms\n", heartbeat_names.size(), ms_since(boot));
+  std::string dashboard_url;
+  if (std::find(heartbeat_names.begin(), heartbeat_names.end(), "dashboard") != heartbeat_names.end()) {
+    dashboard_url = "http://" + (robot_yaml["dashboard"] && robot_yaml["dashboard"]["listen"]
+                                     ? robot_yaml["dashboard"]["listen"].as<std::string>()
+                                     : std::string("127.0.0.1:8080")) + "/";
+    std::printf("dashboard: %s (the robot's face, the conversation, its mood)\n", dashboard_url.c_str());
+  }
 
   // The knowledge base.
   if (fs::exists(knowledge)) {
@@ -398,7 +504,20 @@ int run(const Options& opt) {
       return 1;
     }
   }
-  if (!utterances->wait_for_matched(1, 30s) || !responses->wait_for_matched(1, 30s) || !people->wait_for_matched(1, 30s)) {
+  std::unique_ptr<nadine::demo::WorldCamera> camera;
+  std::unique_ptr<nadine::demo::WorldMicrophone> microphone;
+  if (senses) {
+    auto cam = nadine::demo::WorldCamera::create(*participant);
+    auto mic = nadine::demo::WorldMicrophone::create(*participant);
+    if (!cam || !mic) {
+      std::fprintf(stderr, "nadine-demo: cannot publish the world's camera and microphone\n");
+      shutdown();
+      return 1;
+    }
+    camera = std::move(cam).value();
+    microphone = std::move(mic).value();
+  }
+  if (!utterances->wait_for_matched(1, 30s) || !responses->wait_for_matched(1, 30s) || (people && !people->wait_for_matched(1, 30s))) {
     std::fprintf(stderr, "nadine-demo: the agent did not match our topics within 30 s\n");
     shutdown();
     return 1;
@@ -408,7 +527,12 @@ int run(const Options& opt) {
   const auto timeout = std::chrono::milliseconds(static_cast<long>(scenario->timeout_s * 1000));
   int failed = 0, index = 0;
   std::size_t next_victim = 0;
-  std::map<std::string, std::vector<std::string>> said;  // user → what they said, for the memory check
+  std::map<std::string, std::vector<std::string>> said;  // user id → what they said, for the memory check
+  std::map<std::string, std::string> vision_id;          // scenario label → the user id vision gave
+  auto id_of = [&](const std::string& label) {
+    const auto it = vision_id.find(label);
+    return it == vision_id.end() ? label : it->second;
+  };
   for (const Step& step : scenario->steps) {
     ++index;
     if (!step.note.empty()) std::printf("\033[2m— %s\033[0m\n", step.note.c_str());
@@ -451,37 +575,112 @@ int run(const Options& opt) {
       if (!back) ++failed;
       // Whoever consumes our topics must have re-matched before we speak.
       utterances->wait_for_matched(1, 30s);
-      people->wait_for_matched(1, 30s);
+      if (people) people->wait_for_matched(1, 30s);
     }
     while (responses->wait_next(0ms)) {
     }  // stale segments from an earlier step
     const auto start = SteadyClock::now();
     Reply reply;
     bool expects_reply = !step.expect.empty();
+    const std::string user = id_of(step.user);
     switch (step.kind) {
-      case StepKind::kArrive:
+      case StepKind::kArrive: {
         std::printf("\033[36m%s arrives\033[0m (%s)\n", step.person.c_str(), step.user.c_str());
-        people->write(presence(step.user, true));
-        if (expects_reply) reply = collect_reply(*responses, step.user, "", start, timeout);
+        std::string id = step.user;
+        if (senses) {
+          // Shown to the camera; who vision says she is decides the user id from here on.
+          const auto& person = scenario->people.at(step.user);
+          while (seen->wait_next(0ms)) {
+          }
+          if (auto shown = camera->show({person.face_image, person.face_crop, person.face_scale}); !shown) {
+            std::printf("   \033[31m✗ step %d: %s\033[0m\n", index, shown.error().message.c_str());
+            ++failed;
+            continue;
+          }
+          auto state = seen->wait_for([](const nadine::UserState& u) { return u.present() && !u.user_id().to_string().empty(); }, timeout);
+          if (!state) {
+            std::printf("   \033[31m✗ step %d: vision did not see %s within %.0f s\033[0m\n", index, step.person.c_str(), scenario->timeout_s);
+            ++failed;
+            continue;
+          }
+          id = state->user_id().to_string();
+          std::string problem;
+          if (vision_id.count(step.user) && vision_id[step.user] != id) {
+            problem = "vision took " + step.person + " (" + vision_id[step.user] + ") for " + id;
+          }
+          for (const auto& [label, other] : vision_id) {
+            if (label != step.user && other == id) problem = "vision took " + step.person + " for " + label + " (" + id + ")";
+          }
+          std::printf("   \033[2m[vision: %s %s, %s, bearing %.0f°, %.1f m, after %.0f ms]\033[0m\n", id.c_str(),
+                      state->is_new() ? "enrolled" : "recognised", state->emotion().c_str(), state->location().bearing_deg(),
+                      state->location().distance_m(), ms_since(start));
+          if (!problem.empty()) {
+            std::printf("   \033[31m✗ step %d: %s\033[0m\n", index, problem.c_str());
+            ++failed;
+          }
+          vision_id[step.user] = id;
+        } else {
+          people->write(presence(step.user, true));
+        }
+        if (expects_reply) reply = collect_reply(*responses, id, "", start, timeout);
         break;
+      }
       case StepKind::kSay: {
         std::printf("\033[1m%s:\033[0m %s\n", step.person.c_str(), step.text.c_str());
-        const nadine::Utterance u = utterance(step.user, step.text);
-        said[step.user].push_back(step.text);
-        utterances->write(u);
+        said[user].push_back(step.text);
         expects_reply = true;
-        reply = collect_reply(*responses, step.user, u.utterance_id(), start, timeout);
+        if (senses) {
+          const auto& person = scenario->people.at(step.user);
+          while (heard->wait_next(0ms)) {
+          }
+          auto spoken = microphone->say(step.text, person.voice, data_dir.string());
+          if (!spoken) {
+            std::printf("   \033[31m✗ step %d: %s\033[0m\n", index, spoken.error().message.c_str());
+            ++failed;
+            continue;
+          }
+          auto u = heard->wait_for([](const nadine::Utterance& x) { return x.is_final(); },
+                                   timeout + std::chrono::milliseconds(static_cast<long>(*spoken * 1000)));
+          if (!u) {
+            std::printf("   \033[31m✗ step %d: asr-bridge heard nothing\033[0m\n", index);
+            ++failed;
+            continue;
+          }
+          const auto heard_at = SteadyClock::now();
+          std::printf("   \033[2m[heard: \"%s\" (confidence %.2f, %s), %.0f ms after the end of speech]\033[0m\n", u->text().c_str(),
+                      u->confidence(), u->user_id().to_string().empty() ? "nobody" : u->user_id().c_str(),
+                      static_cast<double>(nadine::SystemClock::instance().now() - u->end()) / 1e6);
+          said[user].back() = u->text();  // memory keeps what was heard
+          reply = collect_reply(*responses, u->user_id().to_string(), u->utterance_id(), heard_at, timeout);
+        } else {
+          const nadine::Utterance u = utterance(user, step.text);
+          utterances->write(u);
+          reply = collect_reply(*responses, user, u.utterance_id(), start, timeout);
+        }
         break;
       }
       case StepKind::kLeave: {
         std::printf("\033[36m%s leaves\033[0m\n", step.person.c_str());
-        people->write(presence(step.user, false));
+        if (senses) {
+          // Gone once vision says so (after its leave hysteresis); only then can she come back.
+          camera->show_nobody();
+          const bool gone = seen->wait_for([&](const nadine::UserState& u) { return u.user_id().to_string() == user && !u.present(); },
+                                           timeout)
+                                .has_value();
+          std::printf("   \033[2m[vision: %s %s after %.0f ms]\033[0m\n", user.c_str(), gone ? "gone" : "STILL SEEN", ms_since(start));
+          if (!gone) {
+            std::printf("   \033[31m✗ step %d: vision still sees %s\033[0m\n", index, step.person.c_str());
+            ++failed;
+          }
+        } else {
+          people->write(presence(user, false));
+        }
         // The agent closes the session with an event turn; wait for it so the next arrival is new.
         bool closed = false;
         const auto end = start + timeout;
         while (!closed && SteadyClock::now() < end) {
           auto t = turns->wait_next(50ms);
-          closed = t && t->user_id().to_string() == step.user && t->session_end();
+          closed = t && t->user_id().to_string() == user && t->session_end();
         }
         std::printf("   \033[2m(session %s after %.0f ms)\033[0m\n", closed ? "closed" : "NOT closed", ms_since(start));
         if (!closed) {
@@ -491,10 +690,10 @@ int run(const Options& opt) {
         continue;
       }
       case StepKind::kCheckMemory: {
-        auto [code, out] = memory_of(step.user);
-        const bool found = code == 0 && out.find(step.text) != std::string::npos;
+        auto [code, out] = memory_of(user);
+        const bool found = code == 0 && lowercase(out).find(lowercase(step.text)) != std::string::npos;
         const bool held = code == 0 && found != step.absent;
-        std::printf("   memory of %s %s \"%s\": %s\n", step.user.c_str(), step.absent ? "lacks" : "holds", step.text.c_str(),
+        std::printf("   memory of %s %s \"%s\": %s\n", step.person.c_str(), step.absent ? "lacks" : "holds", step.text.c_str(),
                     held ? "\033[32myes\033[0m" : "\033[31mNO\033[0m");
         if (!held) ++failed;
         continue;
@@ -537,6 +736,14 @@ int run(const Options& opt) {
       ++failed;
     }
     std::fflush(stdout);
+    // A visitor waits for the robot to finish speaking: asr-bridge does not listen while the
+    // robot talks (it would hear itself), so a line spoken over it would be lost.
+    if (senses && !reply.last_spoken.empty()) {
+      if (!wait_speech_done(*speech, reply, 60s)) std::printf("   \033[33m(the robot did not finish speaking within 60 s)\033[0m\n");
+      // The visitor's turn-taking pause. It must outlast asr-bridge's self_voice.tail_ms (300 ms),
+      // during which the microphone is still taken for the robot's own voice.
+      std::this_thread::sleep_for(600ms);
+    }
   }
 
   if (opt.chaos) {
@@ -544,7 +751,7 @@ int run(const Options& opt) {
     for (const auto& [user, texts] : said) {
       auto [code, out] = memory_of(user);
       for (const auto& text : texts) {
-        if (code != 0 || out.find(text) == std::string::npos) {
+        if (code != 0 || lowercase(out).find(lowercase(text)) == std::string::npos) {
           std::printf("\033[31m✗ memory of %s lacks the turn \"%s\"\033[0m\n", user.c_str(), text.c_str());
           ++failed;
         }
@@ -556,12 +763,33 @@ int run(const Options& opt) {
               static_cast<int>(scenario->steps.size()) - std::min<int>(failed, static_cast<int>(scenario->steps.size())),
               scenario->steps.size());
   std::fflush(stdout);
-  if (opt.keep_running) {
-    std::printf("The mesh stays up. Talk to it:  nadine chat --config %s --domain %d --user u-anna\nCtrl-C stops.\n",
-                runtime_config.c_str(), domain);
+  const bool keep_running = opt.keep_running || (!opt.once && isatty(STDIN_FILENO));
+  if (keep_running) {
+    // The last visitor comes back to chat: what is typed here is what they say.
+    const std::string label = scenario->steps.empty() ? "u-guest" : scenario->steps.back().user;
+    const std::string user = id_of(label);
+    if (senses && scenario->people.count(label)) {
+      const auto& p = scenario->people.at(label);
+      camera->show({p.face_image, p.face_crop, p.face_scale});
+    }
+    std::printf("\nThe robot stays up%s. Type to talk to it as %s (an empty line or Ctrl-D ends, Ctrl-C stops);\n"
+                "from another terminal: nadine chat --config %s --domain %d --user %s\n",
+                dashboard_url.empty() ? "" : (", the dashboard at " + dashboard_url).c_str(), user.c_str(), runtime_config.c_str(),
+                domain, user.c_str());
     std::fflush(stdout);
-    nadine::install_stop_handlers();
-    while (!nadine::stop_requested()) std::this_thread::sleep_for(200ms);
+    std::string line;
+    while (!nadine::stop_requested()) {
+      std::printf("\033[1myou:\033[0m ");
+      std::fflush(stdout);
+      if (!std::getline(std::cin, line) || line.empty()) break;
+      const nadine::Utterance u = utterance(user, line);
+      utterances->write(u);
+      const Reply r = collect_reply(*responses, user, u.utterance_id(), SteadyClock::now(), timeout);
+      std::printf("\033[1mrobot:\033[0m %s\n", r.text.empty() ? "(no answer)" : r.text.c_str());
+    }
+    if (!isatty(STDIN_FILENO)) {
+      while (!nadine::stop_requested()) std::this_thread::sleep_for(200ms);  // --keep-running from a script: until signalled
+    }
   }
   shutdown();
   return failed == 0 ? 0 : 1;
@@ -582,6 +810,7 @@ int main(int argc, char** argv) {
     };
     if (a == "--text") opt.text = true;
     else if (a == "--keep-running") opt.keep_running = true;
+    else if (a == "--once") opt.once = true;
     else if (a == "--chaos") opt.chaos = true;
     else if (a == "--config") opt.config = value();
     else if (a == "--scenario") opt.scenario = value();

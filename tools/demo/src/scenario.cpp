@@ -66,9 +66,32 @@ Result<Scenario> load_scenario(const std::string& path) {
     if (root["timeout_s"]) s.timeout_s = root["timeout_s"].as<double>();
     if (s.timeout_s <= 0 || s.timeout_s > 600) return make_error(ErrorCode::kInvalidArgument, path + ": timeout_s must be in (0, 600]");
     if (!root["steps"] || !root["steps"].IsSequence()) return make_error(ErrorCode::kMalformed, path + ": no steps: list");
+    std::map<std::string, std::string> person_of;
+    if (const YAML::Node people = root["people"]) {
+      for (const auto& entry : people) {
+        const std::string label = entry.first.as<std::string>();
+        const YAML::Node p = entry.second;
+        Person person;
+        person.name = p["name"] ? p["name"].as<std::string>() : label;
+        if (const YAML::Node face = p["face"]) {
+          person.face_image = face["image"] ? face["image"].as<std::string>() : "";
+          if (face["crop"]) person.face_crop = face["crop"].as<std::vector<int>>();
+          if (face["scale"]) person.face_scale = face["scale"].as<double>();
+          if (person.face_image.empty()) return make_error(ErrorCode::kMalformed, path + ": people." + label + ".face needs an image");
+          if (!person.face_crop.empty() && person.face_crop.size() != 4) {
+            return make_error(ErrorCode::kInvalidArgument, path + ": people." + label + ".face.crop is [x, y, width, height]");
+          }
+          if (person.face_scale <= 0 || person.face_scale > 4) {
+            return make_error(ErrorCode::kInvalidArgument, path + ": people." + label + ".face.scale must be in (0, 4]");
+          }
+        }
+        if (p["voice"]) person.voice = p["voice"].as<std::string>();
+        person_of[label] = person.name;
+        s.people[label] = std::move(person);
+      }
+    }
     int index = 0;
     std::string last_user;
-    std::map<std::string, std::string> person_of;
     for (const auto& node : root["steps"]) {
       ++index;
       const std::string where = path + ": step " + std::to_string(index) + ": ";

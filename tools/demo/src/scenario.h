@@ -1,6 +1,7 @@
 #pragma once
 // A demo scenario: the world's side of a conversation (people arriving, speaking, leaving) and
 // what the robot's reply to each step must show. Parsed from configs/demo/scenario.yaml.
+#include <map>
 #include <string>
 #include <vector>
 
@@ -32,8 +33,18 @@ struct Step {
   Expectation expect;
 };
 
+// How a visitor appears to the robot's sensors when the demo is not typed (--text).
+struct Person {
+  std::string name;            // display label in the transcript ("Sarah")
+  std::string face_image;      // a Debian sample image shown to the camera
+  std::vector<int> face_crop;  // x, y, width, height; empty: the whole image
+  double face_scale = 1.0;
+  std::string voice = "slt";   // flite voice speaking the visitor's lines
+};
+
 struct Scenario {
   std::string title;
+  std::map<std::string, Person> people;  // by user label
   double timeout_s = 30;    // per step, for the robot's whole reply
   std::vector<Step> steps;
 };
