@@ -26,9 +26,15 @@ inline std::string domain() {
   return d ? d : "42";
 }
 
+enum class Visitors { kTyped, kThroughTheSenses };
+
 // `env` is a prefix of VAR=value assignments ("" for none); args are appended to the demo's.
-inline DemoRun run_demo(const std::vector<std::string>& args, const std::string& env = "") {
-  std::string cmd = env + " " + bin_dir() + "/nadine-demo --text --domain " + domain() + " --bin-dir " + bin_dir() +
+// Typed visitors by default (--text); through the senses their faces go to vision and their
+// flite voices to asr-bridge.
+inline DemoRun run_demo(const std::vector<std::string>& args, const std::string& env = "",
+                        Visitors visitors = Visitors::kTyped) {
+  std::string cmd = env + " " + bin_dir() + "/nadine-demo --once" + (visitors == Visitors::kTyped ? " --text" : "") +
+                    " --domain " + domain() + " --bin-dir " + bin_dir() +
                     " --config " + NADINE_SOURCE_DIR + "/configs/demo/robot.yaml --knowledge " + NADINE_SOURCE_DIR +
                     "/configs/knowledge";
   for (const auto& a : args) cmd += " '" + a + "'";
