@@ -72,4 +72,9 @@ if(TARGET nadine_dds AND TARGET nadine_rpc)
   nadine_executable(memory-store
     SOURCES src/main.cpp
     DEPS memory_store_adapter nadine_memory_grpc nadine_rpc)
+
+  # dialogue/turn over DDS -> adapter -> store -> Memory.Retrieve over gRPC; catch-up after a restart.
+  nadine_dds_test(nadine_memory_dds_test
+    SOURCES test/memory_dds_test.cpp
+    DEPS memory_store_adapter nadine_memory_grpc nadine_rpc nadine_dds_testing)
 endif()

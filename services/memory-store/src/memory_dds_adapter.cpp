@@ -58,6 +58,16 @@ void MemoryDdsAdapter::enqueue(TurnInput turn) {
   cv_.notify_one();
 }
 
+std::int64_t MemoryDdsAdapter::turns_processed() const {
+  std::lock_guard lock(mu_);
+  return processed_;
+}
+
+bool MemoryDdsAdapter::wait_for_processed(std::int64_t count, std::chrono::milliseconds timeout) const {
+  std::unique_lock lock(mu_);
+  return processed_cv_.wait_for(lock, timeout, [&] { return processed_ >= count; });
+}
+
 void MemoryDdsAdapter::run() {
   while (true) {
     std::vector<TurnInput> batch;
@@ -70,30 +80,44 @@ void MemoryDdsAdapter::run() {
         inbox_.pop_front();
       }
     }
-    // The agent closes a session with an "event" turn (no text to remember): close the
-    // session's partial window instead of storing it.
-    std::vector<TurnInput> dialogue;
-    for (auto& t : batch) {
-      if (t.role == "event") {
-        if (t.session_end) {
-          auto closed = store_.end_session(t.user_id, t.session_id);
-          if (!closed) log::warn("closing session {} failed: {}", t.session_id, closed.error().message);
-        }
-        continue;
-      }
-      dialogue.push_back(std::move(t));
+    process(batch);
+    {
+      std::lock_guard lock(mu_);
+      processed_ += static_cast<std::int64_t>(batch.size());
     }
-    batch = std::move(dialogue);
-    if (batch.empty()) continue;
-    auto r = store_.append_turns(batch);
-    if (!r) {
-      // One bad turn must not lose the others of the batch: retry them one by one.
-      for (const auto& t : batch) {
-        auto single = store_.append_turns({t});
-        if (!single) log::warn("dialogue/turn {} refused: {}", t.turn_id, single.error().message);
-      }
+    processed_cv_.notify_all();
+  }
+}
+
+void MemoryDdsAdapter::store_turns(const std::vector<TurnInput>& dialogue) {
+  if (dialogue.empty()) return;
+  auto r = store_.append_turns(dialogue);
+  if (!r) {
+    // One bad turn must not lose the others of the batch: retry them one by one.
+    for (const auto& t : dialogue) {
+      auto single = store_.append_turns({t});
+      if (!single) log::warn("dialogue/turn {} refused: {}", t.turn_id, single.error().message);
     }
   }
+}
+
+void MemoryDdsAdapter::process(std::vector<TurnInput>& batch) {
+  // The agent closes a session with an "event" turn (no text to remember): close the session's
+  // partial window instead of storing it. Order matters: the turns before the event in this batch
+  // are stored first, or the session would be closed before its last turns arrive.
+  std::vector<TurnInput> dialogue;
+  for (auto& t : batch) {
+    if (t.role != "event") {
+      dialogue.push_back(std::move(t));
+      continue;
+    }
+    if (!t.session_end) continue;
+    store_turns(dialogue);
+    dialogue.clear();
+    auto closed = store_.end_session(t.user_id, t.session_id);
+    if (!closed) log::warn("closing session {} failed: {}", t.session_id, closed.error().message);
+  }
+  store_turns(dialogue);
 }
 
 }  // namespace nadine::memory

@@ -603,6 +603,26 @@ class MemoryStore::Impl {
     return segments;
   }
 
+  // Inside a transaction, before a new turn of `session_id` is stored: a user is in one session at
+  // a time, so a turn of another session means the earlier ones are over even if their end was
+  // never announced (the agent was killed mid-session). Their tails are flushed now instead of
+  // after session_idle_s. A session with a turn later than `stamp` is left alone: the arriving
+  // turn is a late one of an older session, not the start of a new one.
+  int end_superseded_sessions_in_tx(const std::string& user_id, const std::string& session_id, std::int64_t stamp,
+                                    std::vector<std::shared_ptr<Space>>& created, std::vector<PendingMemory>& pending) {
+    std::vector<std::string> superseded;
+    {
+      auto st = writer_->prepare(
+          "SELECT session_id FROM sessions WHERE user_id=? AND session_id<>? AND closed=0 AND last_stamp<=? "
+          "ORDER BY last_stamp, session_id");
+      st.bind(1, user_id).bind(2, session_id).bind(3, stamp);
+      while (st.step()) superseded.push_back(st.column_text(0));
+    }
+    int segments = 0;
+    for (const auto& old_session : superseded) segments += end_session_in_tx(user_id, old_session, created, pending);
+    return segments;
+  }
+
   void fill_pending_texts(std::vector<PendingMemory>& pending) {
     auto st = writer_->prepare("SELECT text, kind FROM memories WHERE memory_id=?");
     for (auto& p : pending) {
@@ -967,6 +987,7 @@ Result<AppendResult> MemoryStore::append_turns(const std::vector<TurnInput>& tur
         continue;
       }
       auto space = im.get_or_create_space(user_space_id(t.user_id), MemoryKind::kEpisodic, t.user_id, created);
+      result.segments_created += im.end_superseded_sessions_in_tx(t.user_id, t.session_id, t.stamp_ns, created, pending);
       Impl::SessionRow row = im.read_session(t.user_id, t.session_id);
       if (!row.exists) row.started = t.stamp_ns;
       row.exists = true;

@@ -463,7 +463,9 @@ TEST_CASE("embedder down: BM25 only, counted; the missing vectors are filled in 
 }
 
 TEST_CASE("retrieve runs concurrently with ingestion (run under ThreadSanitizer too)", "[store][concurrency]") {
-  auto store = open_store(test_config(fresh_dir("concurrent")));
+  auto config = test_config(fresh_dir("concurrent"));
+  config.hnsw_threshold = 8;  // the spaces move from exact scan to HNSW while readers search them
+  auto store = open_store(config);
   REQUIRE(store->ingest_document({"doc.txt", "Nadine is a social robot built in Singapore."}).ok());
   std::atomic<bool> done{false};
   std::atomic<int> failures{0}, foreign{0};
@@ -483,6 +485,8 @@ TEST_CASE("retrieve runs concurrently with ingestion (run under ThreadSanitizer 
           for (const auto& p : r->episodic)
             if (p.user_id != req.user_id) ++foreign;
         }
+        if (t == 0 && !store->stats().ok()) ++failures;  // walks every space's index
+        if (t == 1 && !store->list_memories(req.user_id).ok()) ++failures;
         ++queries;
         ++i;
       }
@@ -498,6 +502,7 @@ TEST_CASE("retrieve runs concurrently with ingestion (run under ThreadSanitizer 
   CHECK(failures == 0);
   CHECK(foreign == 0);
   CHECK(queries > 0);
+  CHECK(store->stats()->hnsw_spaces > 0);
   CHECK(store->check_consistency()->empty());
 }
 
@@ -511,6 +516,68 @@ TEST_CASE("idle sessions are closed by the clock and their tail is kept", "[stor
   clock.advance(700LL * 1'000'000'000LL);  // the last turn was at +4 s
   CHECK(*store->close_idle_sessions() == 1);
   CHECK(store->list_memories("i")->segments.size() == 1);
+}
+
+TEST_CASE("a turn of a new session closes the user's interrupted session at once", "[store]") {
+  // The agent was killed mid-session: no session_end ever comes for "s1". The user's next session
+  // must make s1's partial window recallable without waiting session_idle_s.
+  nadine::ManualClock clock(kDay0);
+  auto config = test_config(fresh_dir("superseded_session"));
+  config.session_idle_s = 600;
+  auto store = open_store(config, &clock);
+  REQUIRE(store->append_turns(conversation("kim", "s1", 5, "volcanoes", false)).ok());
+  REQUIRE(store->append_turns(conversation("lee", "t1", 3, "tulips", false)).ok());
+  CHECK(store->list_memories("kim")->segments.empty());
+
+  clock.advance(60LL * 1'000'000'000LL);  // far below the idle time
+  TurnInput next = turn("kim", "s2", 0, "hello again, I am back");
+  next.stamp_ns = clock.now();
+  auto appended = store->append_turns({next});
+  REQUIRE(appended.ok());
+  CHECK(appended->accepted == 1);
+  CHECK(appended->segments_created == 1);
+
+  auto list = store->list_memories("kim");
+  REQUIRE(list->segments.size() == 1);
+  CHECK(list->segments[0].session_id == "s1");
+  CHECK(list->segments[0].turn_ids.size() == 5);
+  CHECK(list->segments[0].text.find("volcanoes") != std::string::npos);
+  RetrieveRequest req;
+  req.user_id = "kim";
+  req.query = "volcanoes";
+  auto found = store->retrieve(req);
+  REQUIRE(found.ok());
+  REQUIRE(found->episodic.size() == 1);
+  CHECK(found->episodic[0].session_id == "s1");
+  // Another user's open session is not touched, and the new session stays open.
+  CHECK(store->list_memories("lee")->segments.empty());
+  CHECK(*store->close_idle_sessions() == 0);
+  CHECK(*store->end_session("kim", "s2") == 1);
+}
+
+TEST_CASE("a late turn of an older session does not close the newer session", "[store]") {
+  nadine::ManualClock clock(kDay0 + 100LL * 1'000'000'000LL);
+  auto config = test_config(fresh_dir("late_turn"));
+  config.session_idle_s = 600;
+  auto store = open_store(config, &clock);
+  REQUIRE(store->append_turns(conversation("kim", "s1", 5, "volcanoes", false)).ok());  // stamps +0..+4 s
+  std::vector<TurnInput> second;
+  for (int i = 0; i < 3; ++i) {
+    TurnInput t = turn("kim", "s2", i, "message about glaciers");
+    t.stamp_ns = kDay0 + (50LL + i) * 1'000'000'000LL;
+    second.push_back(t);
+  }
+  auto r2 = store->append_turns(second);
+  REQUIRE(r2.ok());
+  CHECK(r2->segments_created == 1);  // s1's tail
+  // A turn of s1 delivered late (stamped before s2's turns) reopens s1 but leaves s2 open.
+  TurnInput late = turn("kim", "s1", 5, "one more thing about volcanoes");
+  late.stamp_ns = kDay0 + 5LL * 1'000'000'000LL;
+  auto r3 = store->append_turns({late});
+  REQUIRE(r3.ok());
+  CHECK(r3->accepted == 1);
+  CHECK(r3->segments_created == 0);
+  CHECK(*store->end_session("kim", "s2") == 1);
 }
 
 TEST_CASE("shutdown flushes open sessions so no turn is left out of memory", "[store]") {

@@ -5,6 +5,7 @@
 // server through NADINE_LLM_URL). Stages: utterance → first robot_response segment (agent:
 // retrieval, LLM to the first sentence) → first audio chunk (animation-engine: TTS, prebuffer);
 // plus the agent's own timings field of the last segment.
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -74,6 +75,9 @@ Child spawn(const std::vector<std::string>& argv, const std::vector<std::string>
   c.pid = fork();
   if (c.pid == 0) {
     dup2(fds[1], STDOUT_FILENO);
+    // Not this terminal: nadine-demo --keep-running would take what is typed here as speech.
+    const int devnull = open("/dev/null", O_RDONLY);
+    if (devnull >= 0) dup2(devnull, STDIN_FILENO);
     close(fds[0]);
     close(fds[1]);
     for (const auto& e : env) putenv(strdup(e.c_str()));
@@ -131,7 +135,7 @@ Samples run_delay(int delay_ms, int iterations, int warmup, int domain, const st
   Child mesh = spawn({bin + "/nadine-demo", "--text", "--keep-running", "--domain", std::to_string(domain), "--bin-dir", bin,
                       "--config", (src / "configs/demo/robot.yaml").string(), "--scenario", (src / "configs/demo/bench_idle.yaml").string()},
                      {"NADINE_LLM_URL=" + url});
-  if (!mesh.read_until("The mesh stays up", nullptr, 120s)) {
+  if (!mesh.read_until("The robot stays up", nullptr, 120s)) {
     std::fprintf(stderr, "nadine-bench-e2e: the mesh did not come up\n");
     mesh.stop();
     llm.stop();

@@ -9,7 +9,10 @@
 // the next service in turn; the step runs only once the supervisor restarted it and its heartbeat
 // is active again, and at the end every user turn must be in the memory store's data
 // (`nadine-memory --data-dir <data>/memory export USER`).
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
@@ -228,6 +231,38 @@ bool wait_speech_done(nadine::dds::Subscriber<nadine::RobotSpeech>& speech, cons
       .has_value();
 }
 
+// True when 127.0.0.1:port can be listened on now.
+bool loopback_port_free(int port) {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return false;
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const int one = 1;
+  setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof(one));  // as the services bind: TIME_WAIT is no conflict
+  const bool free = bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0;
+  close(fd);
+  return free;
+}
+
+// A port the OS has free on 127.0.0.1 (the services bind it a moment later), or -1.
+int any_free_loopback_port() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return -1;
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof(addr);
+  int port = -1;
+  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0 &&
+      getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
+    port = ntohs(addr.sin_port);
+  }
+  close(fd);
+  return port;
+}
+
 std::string lowercase(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
   return s;
@@ -322,6 +357,26 @@ int run(const Options& opt) {
   int domain = opt.domain;
   if (domain < 0) domain = nadine::dds::resolve_domain_id(robot_yaml["robot"]["domain"] ? robot_yaml["robot"]["domain"].as<int>() : 0);
   robot_yaml["robot"]["domain"] = domain;
+  // A robot already running on this host holds the default ports: this mesh takes free ones.
+  struct Listener {
+    const char* section;
+    const char* agent_key;  // where the agent is told the address ("" for none)
+    int default_port;
+  };
+  for (const Listener& l : {Listener{"llm", "llm_address", 50051}, Listener{"tools", "tools_address", 50052},
+                            Listener{"memory", "memory_address", 50053}, Listener{"dashboard", "", 8080}}) {
+    const std::string configured = robot_yaml[l.section]["listen"] ? robot_yaml[l.section]["listen"].as<std::string>()
+                                                                   : "127.0.0.1:" + std::to_string(l.default_port);
+    const int port = std::atoi(configured.substr(configured.rfind(':') + 1).c_str());
+    if (port == 0 || loopback_port_free(port)) continue;
+    const int free_port = any_free_loopback_port();
+    if (free_port <= 0) continue;
+    const std::string address = "127.0.0.1:" + std::to_string(free_port);
+    std::printf("(%s is taken on this host, by another robot perhaps: %s listens on %s)\n", configured.c_str(), l.section,
+                address.c_str());
+    robot_yaml[l.section]["listen"] = address;
+    if (*l.agent_key) robot_yaml["agent"][l.agent_key] = address;
+  }
   const fs::path runtime_config = data_dir / "robot.yaml";
   {
     std::ofstream out(runtime_config);
