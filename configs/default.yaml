@@ -55,6 +55,7 @@ vision:
     yunet_score: 0.9
     full_frame_hz: 5         # full-frame searches per second; other frames search near the tracks
     contrast: clahe          # clahe | equalize | none (global equalisation misses faces on flat backgrounds)
+    verify: dlib_hog         # dlib_hog | none: a cascade's new face must also be found by dlib's HOG detector
   tracking:
     iou_match: 0.25
     max_missed_ms: 1000

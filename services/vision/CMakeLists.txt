@@ -29,7 +29,13 @@ if(TARGET nadine_video_source)
   nadine_executable(nadine-bench-vision
     SOURCES bench/bench_vision.cpp
     DEPS nadine_vision nadine_video_source)
+  nadine_executable(nadine-vision-eval
+    SOURCES bench/vision_eval.cpp
+    DEPS nadine_vision nadine_video_source)
 endif()
+nadine_executable(nadine-vision-people-video
+  SOURCES bench/make_people_video.cpp
+  DEPS nadine_common ${OpenCV_LIBS})
 
 # DDS adapter, the `vision` executable and the end-to-end DDS test (need the generated DDS types).
 if(TARGET nadine_dds)
@@ -40,6 +46,9 @@ if(TARGET nadine_dds)
   if(TARGET nadine_video_source AND TARGET nadine_dds_testing)
     nadine_dds_test(vision_dds_test
       SOURCES test/vision_dds_test.cpp
+      DEPS nadine_vision_adapter nadine_video_source nadine_dds_testing)
+    nadine_dds_test(vision_people_video_dds_test
+      SOURCES test/vision_people_video_dds_test.cpp
       DEPS nadine_vision_adapter nadine_video_source nadine_dds_testing)
   endif()
 endif()

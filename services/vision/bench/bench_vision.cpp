@@ -2,7 +2,7 @@
 // on one core. Input: a scene built from Debian's sample faces (astronaut.png, Tom Cruise from dlib's
 // examples) moving across a 640x480 frame, or any video file (--video, scaled to 640x480).
 //
-//   nadine-bench-vision [--frames N] [--video PATH] [--json]
+//   nadine-bench-vision [--frames N] [--video PATH] [--detector haar|lbp|dlib_hog] [--json]
 //
 // Pass 1 runs every stage on every frame to measure each stage's cost; pass 2 runs the service
 // configuration (config.yaml rates) to measure what the service sustains.
@@ -96,7 +96,7 @@ std::vector<cv::Mat> video_frames(const std::string& path, int count) {
 }
 
 struct PassResult {
-  Series detect_full, detect_near, detect, track, identity, expression, people, total, identity_per_face, expression_per_face;
+  Series detect_full, detect_near, detect, verify, track, identity, expression, people, total, identity_per_face, expression_per_face;
   int faces = 0;
 };
 
@@ -113,6 +113,7 @@ PassResult run(const VisionConfig& config, const std::vector<cv::Mat>& frames) {
     now += millis(66);  // a 15 fps camera
     r.detect.add(out.times.detect_ms);
     (out.times.full_detection ? r.detect_full : r.detect_near).add(out.times.detect_ms);
+    r.verify.add(out.times.verify_ms);
     r.track.add(out.times.track_ms);
     r.identity.add(out.times.identity_ms);
     r.expression.add(out.times.expression_ms);
@@ -130,13 +131,15 @@ PassResult run(const VisionConfig& config, const std::vector<cv::Mat>& frames) {
 int main(int argc, char** argv) {
   int frames_wanted = 150;
   std::string video_path;
+  std::string detector = DetectionConfig{}.detector;
   bool json = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames_wanted = std::max(10, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--video") && i + 1 < argc) video_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--detector") && i + 1 < argc) detector = argv[++i];
     else if (!std::strcmp(argv[i], "--json")) json = true;
     else {
-      std::fprintf(stderr, "usage: nadine-bench-vision [--frames N] [--video PATH] [--json]\n");
+      std::fprintf(stderr, "usage: nadine-bench-vision [--frames N] [--video PATH] [--detector haar|lbp|dlib_hog] [--json]\n");
       return 2;
     }
   }
@@ -144,6 +147,7 @@ int main(int argc, char** argv) {
   const std::vector<cv::Mat> frames = video_path.empty() ? scene_frames(frames_wanted) : video_frames(video_path, frames_wanted);
 
   VisionConfig every_frame;
+  every_frame.detection.detector = detector;
   every_frame.identity.gallery_dir = "";
   every_frame.identity.identify_hz = 1000;
   every_frame.expression.expression_hz = 1000;
@@ -151,10 +155,11 @@ int main(int argc, char** argv) {
   const PassResult stages = run(every_frame, frames);
 
   VisionConfig service;  // config.yaml defaults
+  service.detection.detector = detector;
   service.identity.gallery_dir = "";
   const PassResult svc = run(service, frames);
 
-  const double core_ms = stages.detect.mean() + stages.track.mean() + stages.identity.mean();
+  const double core_ms = stages.detect.mean() + stages.verify.mean() + stages.track.mean() + stages.identity.mean();
   const double core_fps = 1000.0 / core_ms;
   const double faces_per_frame = static_cast<double>(stages.faces) / static_cast<double>(frames.size());
   const double expression_hz = 1000.0 / std::max(1e-6, stages.expression_per_face.mean());
@@ -162,20 +167,20 @@ int main(int argc, char** argv) {
 
   if (json) {
     std::printf(
-        "{\"frames\": %zu, \"width\": 640, \"height\": 480, \"threads\": 1, \"faces_per_frame\": %.2f, "
-        "\"stage_ms\": {\"detect\": {\"mean\": %.2f, \"p95\": %.2f}, \"detect_full\": {\"mean\": %.2f}, \"detect_near\": {\"mean\": %.2f}, \"track\": {\"mean\": %.3f}, "
+        "{\"frames\": %zu, \"width\": 640, \"height\": 480, \"threads\": 1, \"detector\": \"%s\", \"faces_per_frame\": %.2f, "
+        "\"stage_ms\": {\"detect\": {\"mean\": %.2f, \"p95\": %.2f}, \"detect_full\": {\"mean\": %.2f}, \"detect_near\": {\"mean\": %.2f}, \"verify\": {\"mean\": %.2f}, \"track\": {\"mean\": %.3f}, "
         "\"identity_per_face\": {\"mean\": %.2f, \"p95\": %.2f}, \"expression_per_face\": {\"mean\": %.2f, \"p95\": %.2f}, "
         "\"people\": {\"mean\": %.2f, \"p95\": %.2f}}, \"detect_track_identity_fps\": %.1f, "
         "\"expression_hz_per_face\": %.1f, \"service_fps\": %.1f, \"service_frame_ms\": {\"mean\": %.2f, \"p95\": %.2f}}\n",
-        frames.size(), faces_per_frame, stages.detect.mean(), stages.detect.percentile(0.95), stages.detect_full.mean(),
-        stages.detect_near.mean(), stages.track.mean(),
+        frames.size(), detector.c_str(), faces_per_frame, stages.detect.mean(), stages.detect.percentile(0.95), stages.detect_full.mean(),
+        stages.detect_near.mean(), stages.verify.mean(), stages.track.mean(),
         stages.identity_per_face.mean(), stages.identity_per_face.percentile(0.95), stages.expression_per_face.mean(),
         stages.expression_per_face.percentile(0.95), stages.people.mean(), stages.people.percentile(0.95), core_fps,
         expression_hz, service_fps, svc.total.mean(), svc.total.percentile(0.95));
     return 0;
   }
-  std::printf("vision pipeline, 640x480, 1 thread, %zu frames (%s), %.2f faces per frame\n", frames.size(),
-              video_path.empty() ? "Debian sample faces scene" : video_path.c_str(), faces_per_frame);
+  std::printf("vision pipeline, 640x480, 1 thread, %zu frames (%s), detector %s, %.2f faces per frame\n", frames.size(),
+              video_path.empty() ? "Debian sample faces scene" : video_path.c_str(), detector.c_str(), faces_per_frame);
   std::printf("stage (every stage on every frame)     mean ms   p50 ms   p95 ms\n");
   auto row = [](const char* name, const Series& s) {
     std::printf("  %-36s %7.2f  %7.2f  %7.2f\n", name, s.mean(), s.percentile(0.5), s.percentile(0.95));
@@ -183,11 +188,12 @@ int main(int argc, char** argv) {
   row("face detection, full frame (480 wide)", stages.detect_full);
   row("face detection, near tracks", stages.detect_near);
   row("face detection, mean over frames", stages.detect);
+  row("verification of new faces (HOG)", stages.verify);
   row("tracking", stages.track);
   row("identity (LBPH), per face", stages.identity_per_face);
   row("landmarks + expression, per face", stages.expression_per_face);
   row("person detection (HOG, 320 wide)", stages.people);
-  std::printf("detection + tracking + identity: %.1f fps (goal >= 15)\n", core_fps);
+  std::printf("detection + verification + tracking + identity: %.1f fps (goal >= 15)\n", core_fps);
   std::printf("expression: %.1f Hz per face (goal >= 5)\n", expression_hz);
   std::printf("service config (identity %.0f Hz, expression %.0f Hz, people %.0f Hz): %.1f fps, frame mean %.2f ms, p95 %.2f ms\n",
               service.identity.identify_hz, service.expression.expression_hz, service.people.person_hz, service_fps,

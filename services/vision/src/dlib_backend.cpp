@@ -40,7 +40,7 @@ class DlibHogDetectorImpl final : public DlibHogDetector {
  public:
   explicit DlibHogDetectorImpl(bool upsample) : upsample_(upsample), detector_(dlib::get_frontal_face_detector()) {}
 
-  std::vector<std::pair<BoxPx, float>> detect(const cv::Mat& gray) override {
+  std::vector<std::pair<BoxPx, float>> detect(const cv::Mat& gray, double adjust_threshold) override {
     dlib::array2d<unsigned char> img;
     dlib::assign_image(img, dlib::cv_image<unsigned char>(gray));
     double scale = 1.0;
@@ -49,7 +49,7 @@ class DlibHogDetectorImpl final : public DlibHogDetector {
       scale = 0.5;
     }
     std::vector<dlib::rect_detection> found;
-    detector_(img, found, 0.0);
+    detector_(img, found, adjust_threshold);
     std::vector<std::pair<BoxPx, float>> out;
     for (const auto& d : found) {
       const auto& r = d.rect;

@@ -5,6 +5,7 @@
 #include <opencv2/objdetect/face.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "nadine/vision/landmarks.h"
@@ -136,9 +137,21 @@ class CascadeDetector final : public FaceDetector {
   cv::CascadeClassifier cascade_;
 };
 
+// dlib's HOG boxes are tighter than the cascades' (brows to chin): on dlib's 43 example faces the
+// Haar box of the same face is 1.16x as wide, its centre 0.05 widths higher. HOG boxes are widened
+// to the cascade framing so the gallery's crops, the thresholds calibrated on them and the
+// distance-from-width estimate mean the same whichever detector runs.
+BoxPx cascade_framing(const BoxPx& hog) {
+  constexpr float kWidthRatio = 1.16f, kCentreUp = 0.05f;
+  const float w = hog.width * kWidthRatio, h = hog.height * kWidthRatio;
+  const float cx = hog.cx(), cy = hog.cy() - kCentreUp * hog.width;
+  return BoxPx{cx - w / 2, cy - h / 2, w, h};
+}
+
 class HogDetector final : public FaceDetector {
  public:
-  explicit HogDetector(DetectionConfig config) : config_(std::move(config)), hog_(DlibHogDetector::create(true)) {}
+  explicit HogDetector(DetectionConfig config)
+      : config_(std::move(config)), hog_(DlibHogDetector::create(true)), hog_plain_(DlibHogDetector::create(false)) {}
 
   std::vector<FaceDetection> detect(const cv::Mat& bgr) override {
     std::vector<FaceDetection> out;
@@ -147,19 +160,44 @@ class HogDetector final : public FaceDetector {
     cv::Mat gray = scaled_gray(bgr, scale, config_.contrast);
     for (const auto& [box, score] : hog_->detect(gray)) {
       FaceDetection d;
-      d.box = BoxPx{static_cast<float>(box.x / scale), static_cast<float>(box.y / scale),
-                    static_cast<float>(box.width / scale), static_cast<float>(box.height / scale)};
+      d.box = cascade_framing(BoxPx{static_cast<float>(box.x / scale), static_cast<float>(box.y / scale),
+                                    static_cast<float>(box.width / scale), static_cast<float>(box.height / scale)});
       if (d.box.width < config_.min_face_px) continue;
       d.score = 1.0f / (1.0f + std::exp(-score));
       out.push_back(std::move(d));
     }
     return out;
   }
+  // Each region is scaled so the known face is about kNearFacePx wide and searched without
+  // upsampling: dlib's 80 px window then covers faces from ~0.75x to the region's size, at a
+  // fraction of the cost of upsampling a region twice the face's size.
+  std::vector<FaceDetection> detect_near(const cv::Mat& bgr, const std::vector<BoxPx>& around) override {
+    constexpr float kNearFacePx = 110;
+    std::vector<FaceDetection> out;
+    for (const auto& box : around) {
+      const cv::Rect region = search_region(box, 2.0, bgr.size());
+      if (region.width < 24 || region.height < 24 || box.width <= 0) continue;
+      const double scale = std::clamp(static_cast<double>(kNearFacePx / box.width), 0.2, 3.0);
+      cv::Mat gray = scaled_gray(bgr(region), scale, config_.contrast);
+      if (gray.cols < 80 || gray.rows < 80) continue;
+      for (const auto& [found, score] : hog_plain_->detect(gray)) {
+        FaceDetection d;
+        d.box = cascade_framing(BoxPx{static_cast<float>(found.x / scale + region.x),
+                                      static_cast<float>(found.y / scale + region.y),
+                                      static_cast<float>(found.width / scale), static_cast<float>(found.height / scale)});
+        if (d.box.width < config_.min_face_px || d.box.width > box.width * 1.7f) continue;
+        d.score = 1.0f / (1.0f + std::exp(-score));
+        out.push_back(std::move(d));
+      }
+    }
+    return suppress_overlaps(std::move(out), 0.5f);
+  }
   std::string name() const override { return "dlib_hog"; }
 
  private:
   DetectionConfig config_;
-  std::unique_ptr<DlibHogDetector> hog_;
+  std::unique_ptr<DlibHogDetector> hog_;        // full frames: upsampled 2x for faces down to ~40 px
+  std::unique_ptr<DlibHogDetector> hog_plain_;  // regions already scaled to the face
 };
 
 class YuNetDetector final : public FaceDetector {
@@ -209,7 +247,42 @@ class YuNetDetector final : public FaceDetector {
   cv::Ptr<cv::FaceDetectorYN> net_;
 };
 
+// HOG on the region around the candidate, scaled so the face is about kFacePx wide (dlib's window
+// is 80 px), with a lenient threshold: the cascade already found it, HOG only has to agree.
+class HogVerifier final : public FaceVerifier {
+ public:
+  explicit HogVerifier(std::string contrast) : contrast_(std::move(contrast)), hog_(DlibHogDetector::create(false)) {}
+
+  bool confirms(const cv::Mat& bgr, const BoxPx& box) override {
+    constexpr float kFacePx = 110;
+    constexpr double kAdjustThreshold = -0.3;
+    const cv::Rect region = search_region(box, 1.8, bgr.size());
+    if (region.width < 16 || region.height < 16 || box.width <= 0) return false;
+    const double scale = std::clamp(static_cast<double>(kFacePx / box.width), 0.2, 4.0);
+    cv::Mat gray = scaled_gray(bgr(region), scale, contrast_);
+    if (gray.cols < 80 || gray.rows < 80) return false;
+    for (const auto& [found, score] : hog_->detect(gray, kAdjustThreshold)) {
+      const BoxPx seen = cascade_framing(BoxPx{static_cast<float>(found.x / scale + region.x),
+                                               static_cast<float>(found.y / scale + region.y),
+                                               static_cast<float>(found.width / scale),
+                                               static_cast<float>(found.height / scale)});
+      if (iou(seen, box) >= 0.5f) return true;
+    }
+    return false;
+  }
+
+ private:
+  std::string contrast_;
+  std::unique_ptr<DlibHogDetector> hog_;
+};
+
 }  // namespace
+
+std::unique_ptr<FaceVerifier> make_face_verifier(const DetectionConfig& config) {
+  const bool cascade = config.yunet_model.empty() && (config.detector == "haar" || config.detector == "lbp");
+  if (!cascade || config.verify == "none") return nullptr;
+  return std::make_unique<HogVerifier>(config.contrast);
+}
 
 cv::Mat to_equalized_gray(const cv::Mat& image) {
   cv::Mat gray;

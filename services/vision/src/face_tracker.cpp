@@ -16,12 +16,40 @@ float iou(const BoxPx& a, const BoxPx& b) {
   return uni > 0 ? inter / uni : 0.0f;
 }
 
+namespace {
+
+// Intersection over the smaller box's area: 1 when one box lies inside the other.
+float overlap_of_smaller(const BoxPx& a, const BoxPx& b) {
+  const float x1 = std::max(a.x, b.x), y1 = std::max(a.y, b.y);
+  const float x2 = std::min(a.x + a.width, b.x + b.width), y2 = std::min(a.y + a.height, b.y + b.height);
+  const float inter = std::max(0.0f, x2 - x1) * std::max(0.0f, y2 - y1);
+  const float smaller = std::min(a.area(), b.area());
+  return smaller > 0 ? inter / smaller : 0.0f;
+}
+
+}  // namespace
+
 BoxPx FaceTracker::predict(const Track& t, Nanos now) const {
   const float dt = static_cast<float>(to_seconds(now - t.last_seen));
   BoxPx p = t.box;
   p.x += t.vx * dt;
   p.y += t.vy * dt;
   return p;
+}
+
+void FaceTracker::confirm_if_ready(Track& t) {
+  if (!t.confirmed_ && t.verified && t.hits >= config_.confirm_hits) {
+    t.confirmed_ = true;
+    ++confirmed_count_;
+  }
+}
+
+void FaceTracker::mark_verified(std::uint32_t track_id) {
+  for (auto& t : tracks_) {
+    if (t.id != track_id) continue;
+    t.verified = true;
+    confirm_if_ready(t);
+  }
 }
 
 const std::vector<Track>& FaceTracker::update(const std::vector<BoxPx>& detections, Nanos now) {
@@ -71,7 +99,7 @@ const std::vector<Track>& FaceTracker::update(const std::vector<BoxPx>& detectio
     t.detection_index = static_cast<int>(di);
     t.last_seen = now;
     ++t.hits;
-    if (t.hits >= config_.confirm_hits) t.confirmed_ = true;
+    confirm_if_ready(t);
   }
 
   // Tracks not seen for too long go; tentative ones go at their first miss (likely false positives).
@@ -85,6 +113,10 @@ const std::vector<Track>& FaceTracker::update(const std::vector<BoxPx>& detectio
 
   for (std::size_t di = 0; di < detections.size(); ++di) {
     if (detection_used[di]) continue;
+    // A second box on a face already tracked (another scale or a part of it) starts nothing.
+    bool duplicate = false;
+    for (const auto& existing : tracks_) duplicate = duplicate || overlap_of_smaller(existing.box, detections[di]) > 0.5f;
+    if (duplicate) continue;
     Track t;
     t.id = next_id_++;
     t.box = detections[di];
@@ -93,7 +125,8 @@ const std::vector<Track>& FaceTracker::update(const std::vector<BoxPx>& detectio
     t.first_seen = now;
     t.last_seen = now;
     t.hits = 1;
-    t.confirmed_ = config_.confirm_hits <= 1;
+    t.verified = !require_verification_;
+    confirm_if_ready(t);
     tracks_.push_back(std::move(t));
   }
   return tracks_;

@@ -73,7 +73,9 @@ TrackIdentity IdentityResolver::observe(std::uint32_t track_id, const cv::Mat& p
           s.candidates.resize(static_cast<std::size_t>(config_.samples_per_user));
         }
       }
-      if (s.unmatched_good >= config_.good_frames_to_enrol) {
+      // A track that was someone and stopped matching is the same face (the tracker followed it):
+      // it may be recognised again but never enrolled as a second user.
+      if (s.unmatched_good >= config_.good_frames_to_enrol && !s.was_known) {
         std::vector<cv::Mat> crops;
         for (auto& [sharp, crop] : s.candidates) crops.push_back(crop);
         auto enrolled = gallery_.enrol(crops);
@@ -111,6 +113,7 @@ TrackIdentity IdentityResolver::observe(std::uint32_t track_id, const cv::Mat& p
     }
   } else if (++s.disagreements >= config_.disagreements_to_drop) {
     s.user_id.clear();
+    s.was_known = true;
     s.confidence = 0;
     s.disagreements = 0;
     s.votes.clear();

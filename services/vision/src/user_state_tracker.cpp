@@ -29,6 +29,12 @@ bool UserStateTracker::is_present(const std::string& user_id) const {
   return it != users_.end() && it->second.present;
 }
 
+namespace {
+constexpr Nanos kActiveHold = millis(1000);      // an active user missed this long keeps the role
+constexpr double kActiveFrontalMargin = 0.25;    // a rival must be this much more frontal...
+constexpr float kActiveCloserFactor = 0.8f;      // ...or this much closer (policy closest)
+}  // namespace
+
 std::string UserStateTracker::choose_active(const std::vector<UserSighting>& seen, Nanos now) const {
   std::vector<const UserSighting*> candidates;
   for (const auto& s : seen) {
@@ -52,6 +58,17 @@ std::string UserStateTracker::choose_active(const std::vector<UserSighting>& see
     }
     if (best) return best->user_id;
   }
+  // Hysteresis: the active user keeps the role through a frame where their face was missed and
+  // against rivals that are only a little better; otherwise two similar faces swap it (and a
+  // user_state goes out) on every frame.
+  const UserSighting* current = nullptr;
+  for (const auto* s : candidates) {
+    if (s->user_id == active_) current = s;
+  }
+  if (!current && is_present(active_)) {
+    auto it = users_.find(active_);
+    if (now - it->second.last_seen <= kActiveHold) return active_;
+  }
   if (policy == "speaking" || policy == "facing") {
     // Most frontal face; ties (within 0.1) go to the closer one.
     const UserSighting* best = nullptr;
@@ -61,12 +78,14 @@ std::string UserStateTracker::choose_active(const std::vector<UserSighting>& see
         best = s;
       }
     }
+    if (current && best->frontalness < current->frontalness + kActiveFrontalMargin) return active_;
     return best->user_id;
   }
   const UserSighting* closest = nullptr;
   for (const auto* s : candidates) {
     if (!closest || s->location.distance_m < closest->location.distance_m) closest = s;
   }
+  if (current && closest->location.distance_m > current->location.distance_m * kActiveCloserFactor) return active_;
   return closest->user_id;
 }
 

@@ -30,6 +30,7 @@ VisionConfig read_vision_config(ConfigNode node) {
     n.get("yunet_score", d.yunet_score, 0.05, 1.0);
     n.get("full_frame_hz", d.full_frame_hz, 0.1, 240);
     n.get_choice("contrast", d.contrast, {"clahe", "equalize", "none"});
+    n.get_choice("verify", d.verify, {"dlib_hog", "none"});
     n.finish();
   }
   {

@@ -93,7 +93,8 @@ Result<std::unique_ptr<VisionPipeline>> VisionPipeline::create(const VisionConfi
   auto detector = make_face_detector(config.detection);
   if (!detector) return detector.error();
   p->detector_ = std::move(detector.value());
-  p->tracker_ = std::make_unique<FaceTracker>(config.tracking);
+  p->verifier_ = make_face_verifier(config.detection);
+  p->tracker_ = std::make_unique<FaceTracker>(config.tracking, p->verifier_ != nullptr);
   auto gallery = FaceGallery::create(config.identity);
   if (!gallery) return gallery.error();
   p->gallery_ = std::move(gallery.value());
@@ -114,6 +115,8 @@ Result<std::unique_ptr<VisionPipeline>> VisionPipeline::create(const VisionConfi
 }
 
 std::string VisionPipeline::active_user() const { return users_->active_user(); }
+std::uint64_t VisionPipeline::tracks_started() const { return tracker_->started(); }
+std::uint64_t VisionPipeline::tracks_confirmed() const { return tracker_->confirmed_count(); }
 
 void VisionPipeline::set_voice_direction(float bearing_rad, Nanos now) { users_->set_voice_direction(bearing_rad, now); }
 
@@ -166,13 +169,27 @@ VisionOutput VisionPipeline::process(const cv::Mat& frame, Nanos now) {
   StageTimer track_timer;
   std::vector<BoxPx> boxes;
   for (const auto& d : detections) boxes.push_back(d.box);
-  const std::vector<Track>& tracks = tracker_->update(boxes, now);
+  out.detections = boxes;
+  tracker_->update(boxes, now);
   for (std::uint32_t id : tracker_->dropped()) {
     identity_->drop_track(id);
     track_states_.erase(id);
     baselines_.erase("t" + std::to_string(id));
   }
   out.times.track_ms = track_timer.elapsed_ms();
+  if (verifier_) {
+    // New faces need the second cue before they are confirmed; a track is verified once.
+    StageTimer verify_timer;
+    std::vector<std::uint32_t> verified;
+    for (const Track& track : tracker_->tracks()) {
+      if (track.verified || !track.matched_now()) continue;
+      ++out.times.verify_runs;
+      if (verifier_->confirms(bgr, track.last_detection)) verified.push_back(track.id);
+    }
+    for (std::uint32_t id : verified) tracker_->mark_verified(id);
+    out.times.verify_ms = verify_timer.elapsed_ms();
+  }
+  const std::vector<Track>& tracks = tracker_->tracks();
 
   cv::Mat gray;  // landmarks want grey; made once per frame when needed
   std::vector<UserSighting> sightings;

@@ -1,5 +1,7 @@
 #include "nadine/vision/face_detector.h"
 
+#include <cmath>
+
 #include "test_images.h"
 
 using namespace nadine;
@@ -85,6 +87,7 @@ TEST_CASE("the LBP cascade works and a missing cascade or model is a clear error
   CHECK(has_face_near((*lbp)->detect(load_image(kAstronaut)), BoxPx{178, 75, 90, 90}));
 
   DetectionConfig missing;
+  missing.detector = "haar";
   missing.cascade_path = "/nonexistent/cascade.xml";
   auto error = make_face_detector(missing);
   REQUIRE(!error.ok());
@@ -101,4 +104,65 @@ TEST_CASE("empty frames give no faces") {
   auto detector = make_face_detector(DetectionConfig{});
   REQUIRE(detector.ok());
   CHECK((*detector)->detect(cv::Mat()).empty());
+}
+
+TEST_CASE("dlib HOG boxes are framed like the Haar cascade's, so crops and thresholds mean the same") {
+  auto haar = make_face_detector(spec_settings("haar"));
+  auto hog = make_face_detector(spec_settings("dlib_hog"));
+  REQUIRE(haar.ok());
+  REQUIRE(hog.ok());
+  double width_ratio = 0, dx = 0, dy = 0;
+  int pairs = 0;
+  for (const char* xml : {"testing.xml", "training.xml"}) {
+    for (const auto& labelled : read_dlib_boxes(xml)) {
+      const cv::Mat image = load_image(kDlibFaces + labelled.file);
+      const auto cascade = (*haar)->detect(image);
+      for (const auto& h : (*hog)->detect(image)) {
+        for (const auto& c : cascade) {
+          if (iou(h.box, c.box) < 0.3f) continue;
+          width_ratio += c.box.width / h.box.width;
+          dx += (c.box.cx() - h.box.cx()) / h.box.width;
+          dy += (c.box.cy() - h.box.cy()) / h.box.width;
+          ++pairs;
+        }
+      }
+    }
+  }
+  REQUIRE(pairs >= 40);
+  INFO("pairs " << pairs << " width ratio " << width_ratio / pairs << " dx " << dx / pairs << " dy " << dy / pairs);
+  CHECK(std::abs(width_ratio / pairs - 1.0) < 0.05);  // unframed HOG boxes: 1.16
+  CHECK(std::abs(dx / pairs) < 0.03);
+  CHECK(std::abs(dy / pairs) < 0.03);                 // unframed: -0.05
+}
+
+TEST_CASE("the HOG verifier confirms real faces and rejects the cascade's false positives") {
+  DetectionConfig config;  // service default: Haar with HOG verification
+  auto verifier = make_face_verifier(config);
+  REQUIRE(verifier != nullptr);
+  auto haar = make_face_detector(config);
+  REQUIRE(haar.ok());
+  // Every face Haar finds in astronaut and Tom Cruise is confirmed.
+  for (const std::string& path : {kAstronaut, kDlibFaces + "Tom_Cruise_avp_2014_4.jpg"}) {
+    const cv::Mat image = load_image(path);
+    const auto found = (*haar)->detect(image);
+    REQUIRE(!found.empty());
+    for (const auto& d : found) CHECK(verifier->confirms(image, d.box));
+  }
+  // Haar fires on some of these face-free images; none of its boxes is confirmed.
+  int cascade_boxes = 0;
+  for (const std::string& path : face_free_images()) {
+    const cv::Mat image = load_image(path);
+    for (const auto& d : (*haar)->detect(image)) {
+      ++cascade_boxes;
+      INFO(path);
+      CHECK(!verifier->confirms(image, d.box));
+    }
+  }
+  CHECK(cascade_boxes >= 3);  // the old behaviour: these became faces
+  DetectionConfig off = config;
+  off.verify = "none";
+  CHECK(make_face_verifier(off) == nullptr);
+  DetectionConfig hog = config;
+  hog.detector = "dlib_hog";
+  CHECK(make_face_verifier(hog) == nullptr);  // HOG needs no second opinion of itself
 }

@@ -252,3 +252,42 @@ TEST_CASE("an unknown face is enrolled once after enough good frames, and then k
   }
   CHECK(gallery->users().empty());
 }
+
+TEST_CASE("a track that loses its identity is never enrolled as a second user; a new track is") {
+  // Seen on Megamind.avi before: a small face drifted out of its own samples' reach, its track
+  // dropped the identity and then enrolled the same face again as another user.
+  IdentityConfig config;
+  config.gallery_dir = "";
+  auto gallery = FaceGallery::create(config);
+  REQUIRE(gallery.ok());
+  IdentityResolver resolver(config, **gallery);
+  auto detector = default_detector();
+  const cv::Mat astronaut = load_image(kAstronaut);
+  const cv::Mat tom = load_image(kDlibFaces + "Tom_Cruise_avp_2014_4.jpg");
+  const auto a_face = *best_face(*detector, astronaut);
+  const auto t_face = *best_face(*detector, tom);
+  const cv::Mat a_crop = *(*gallery)->prepare(astronaut, a_face);
+  const cv::Mat t_crop = *(*gallery)->prepare(tom, t_face);
+  const CropQuality a_quality{a_face.box.width, sharpness_of(a_crop), true};
+  const CropQuality t_quality{t_face.box.width, sharpness_of(t_crop), true};
+  Nanos now = 0;
+  for (int i = 0; i < config.good_frames_to_enrol; ++i, now += millis(100)) resolver.observe(1, a_crop, a_quality, now);
+  REQUIRE(resolver.current(1).user_id == "u-1");
+  // The same track now shows a face that matches nobody, long enough to drop u-1 and to enrol.
+  const int frames = config.disagreements_to_drop + 3 * config.good_frames_to_enrol;
+  for (int i = 0; i < frames; ++i, now += millis(100)) {
+    CHECK(!resolver.observe(1, t_crop, t_quality, now).newly_enrolled);
+  }
+  CHECK(resolver.current(1).user_id.empty());
+  CHECK((*gallery)->users().size() == 1);
+  // It can still be recognised again as the user it was.
+  for (int i = 0; i < config.votes_to_know; ++i, now += millis(100)) resolver.observe(1, a_crop, a_quality, now);
+  CHECK(resolver.current(1).user_id == "u-1");
+  // A new track with that face is a new person and is enrolled.
+  bool enrolled = false;
+  for (int i = 0; i < config.good_frames_to_enrol; ++i, now += millis(100)) {
+    enrolled = enrolled || resolver.observe(2, t_crop, t_quality, now).newly_enrolled;
+  }
+  CHECK(enrolled);
+  CHECK(resolver.current(2).user_id == "u-2");
+}

@@ -25,7 +25,7 @@ inline const std::string kLandmarkModel = "/usr/share/dlib/shape_predictor_68_fa
 inline std::string package_of(const std::string& path) {
   if (path.rfind(kDlibFaces, 0) == 0) return "libdlib19.1";
   if (path.rfind(kOpencvData, 0) == 0) return "opencv-doc";
-  if (path == kAstronaut) return "python3-skimage";
+  if (path.rfind("/usr/lib/python3/dist-packages/skimage/", 0) == 0) return "python3-skimage";
   if (path == kLandmarkModel) return "libdlib-data";
   return "?";
 }
@@ -40,6 +40,19 @@ inline cv::Mat load_image(const std::string& path) {
   cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
   if (image.empty()) FAIL(path + " does not decode");
   return image;
+}
+
+// Debian sample images without a human face (photos, paintings, animals, textures), at the
+// service's usual scale: a cascade's boxes on them are false positives.
+inline std::vector<std::string> face_free_images() {
+  const std::string skimage = "/usr/lib/python3/dist-packages/skimage/data/";
+  return {kOpencvData + "fruits.jpg",       kOpencvData + "building.jpg",     kOpencvData + "home.jpg",
+          kOpencvData + "stuff.jpg",        kOpencvData + "HappyFish.jpg",    kOpencvData + "aero1.jpg",
+          kOpencvData + "box_in_scene.png", kOpencvData + "baboon.jpg",       kOpencvData + "butterfly.jpg",
+          kOpencvData + "apple.jpg",        kOpencvData + "orange.jpg",       kOpencvData + "starry_night.jpg",
+          kOpencvData + "smarties.png",     kOpencvData + "board.jpg",        kDlibFaces + "dogs.jpg",
+          skimage + "chelsea.png",          skimage + "coffee.png",           skimage + "rocket.jpg",
+          skimage + "motorcycle_left.png",  skimage + "hubble_deep_field.jpg"};
 }
 
 struct LabelledImage {

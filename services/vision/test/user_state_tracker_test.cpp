@@ -145,3 +145,25 @@ TEST_CASE("forgetting a present user publishes a final absent state") {
   CHECK(tracker.active_user().empty());
   CHECK(!tracker.forget("u-1", millis(20)).has_value());
 }
+
+TEST_CASE("the active user does not swap between two similar faces or through a missed frame") {
+  // Seen on Megamind.avi before: two faces of similar frontalness swapped the role (and sent two
+  // user_state samples) on almost every frame.
+  UsersConfig config;
+  config.enter_frames = 1;
+  UserStateTracker tracker(config);
+  tracker.update({seen("u-1", 10, 1.0f, 0.80), seen("u-2", -10, 1.0f, 0.70)}, 0);
+  REQUIRE(tracker.active_user() == "u-1");
+  int active_changes = 0;
+  for (int i = 1; i <= 20; ++i) {
+    const double wobble = i % 2 ? 0.12 : -0.05;  // u-2 sometimes a little more frontal
+    std::vector<UserSighting> now_seen = {seen("u-2", -10, 1.0f, 0.80 + wobble)};
+    if (i % 5 != 0) now_seen.push_back(seen("u-1", 10, 1.0f, 0.80));  // u-1's face missed every 5th frame
+    for (const auto& e : tracker.update(now_seen, millis(66) * i)) active_changes += e.reason == "active" ? 1 : 0;
+    CHECK(tracker.active_user() == "u-1");
+  }
+  CHECK(active_changes == 0);
+  // A clearly better rival takes over.
+  tracker.update({seen("u-1", 10, 1.0f, 0.30), seen("u-2", -10, 1.0f, 0.95)}, millis(2000));
+  CHECK(tracker.active_user() == "u-2");
+}

@@ -1,6 +1,7 @@
 #include "nadine/vision/vision_pipeline.h"
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include <map>
 #include <set>
@@ -239,6 +240,11 @@ TEST_CASE("the vision config is read with range checks and rejects unknown keys"
   CHECK(c.users.leave_after == millis(2500));
   auto bad = ConfigNode::parse("vision:\n  identity:\n    votes_to_know: 9\n    vote_window: 5\n");
   CHECK_THROWS_AS(read_vision_config(bad.child("vision")), ConfigError);
+  CHECK(c.detection.verify == "dlib_hog");  // the default
+  auto no_verify = ConfigNode::parse("vision:\n  detection:\n    verify: none\n");
+  CHECK(read_vision_config(no_verify.child("vision")).detection.verify == "none");
+  auto bad_verify = ConfigNode::parse("vision:\n  detection:\n    verify: eyes\n");
+  CHECK_THROWS_AS(read_vision_config(bad_verify.child("vision")), ConfigError);
   auto unknown = ConfigNode::parse("vision:\n  tracking:\n    iou: 0.3\n");
   CHECK_THROWS_AS(read_vision_config(unknown.child("vision")), ConfigError);
   auto sface = ConfigNode::parse("vision:\n  identity:\n    recognizer: sface\n    sface_model: /x.onnx\n");
@@ -246,4 +252,56 @@ TEST_CASE("the vision config is read with range checks and rejects unknown keys"
   // The shipped config.yaml reads cleanly.
   auto shipped = ConfigNode::load_file(std::string(NADINE_SOURCE_DIR) + "/services/vision/config.yaml", false);
   CHECK_NOTHROW(read_vision_config(shipped.child("vision")));
+}
+
+TEST_CASE("face-free Debian images held in front of the camera give no face and enrol nobody") {
+  // The cascade alone finds faces in several of them (folds, fur, windows); the HOG check stops
+  // every one before it becomes a track. With detection.verify none this test fails.
+  auto pipeline = VisionPipeline::create(pipeline_config(""));
+  REQUIRE(pipeline.ok());
+  ManualClock clock;
+  int detections = 0;
+  for (const std::string& path : face_free_images()) {
+    cv::Mat frame;
+    cv::resize(load_image(path), frame, cv::Size(640, 480), 0, 0, cv::INTER_AREA);
+    for (int i = 0; i < 15; ++i) {  // 1.5 s still: long enough to confirm and to enrol
+      const VisionOutput out = (*pipeline)->process(frame, clock.now());
+      detections += static_cast<int>(out.detections.size());
+      INFO(path << " frame " << i);
+      CHECK(out.faces.empty());
+      clock.advance_ms(100);
+    }
+    clock.advance_ms(2000);  // the next picture after a pause
+  }
+  CHECK(detections > 0);  // the cascade did fire: the check, not luck, kept them out
+  CHECK((*pipeline)->tracks_confirmed() == 0);
+  CHECK((*pipeline)->gallery().users().empty());
+}
+
+TEST_CASE("Megamind.avi's opening shot: two faces give two tracks and at most two users") {
+  // Frames 0-95 of opencv-doc's Megamind.avi (720x528, 24 fps): Roxanne in front, a man at a
+  // table behind her, nobody else. The unverified cascade made 6 confirmed tracks and 4 users here.
+  const std::string path = require_path(kOpencvData + "Megamind.avi");
+  cv::VideoCapture video(path);
+  REQUIRE(video.isOpened());
+  auto pipeline = VisionPipeline::create(pipeline_config(""));
+  REQUIRE(pipeline.ok());
+  ManualClock clock;
+  std::set<std::uint32_t> tracks;
+  std::map<std::uint32_t, std::set<std::string>> users_by_track;
+  cv::Mat frame;
+  int frames = 0;
+  while (frames < 96 && video.read(frame)) {
+    const VisionOutput out = (*pipeline)->process(frame, clock.now());
+    for (const auto& f : out.faces) {
+      tracks.insert(f.track_id);
+      if (!f.user_id.empty()) users_by_track[f.track_id].insert(f.user_id);
+    }
+    clock.advance_ms(42);
+    ++frames;
+  }
+  REQUIRE(frames == 96);
+  CHECK(tracks.size() == 2);
+  CHECK((*pipeline)->gallery().users().size() <= 2);
+  for (const auto& [track, users] : users_by_track) CHECK(users.size() == 1);  // one identity per face
 }

@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <filesystem>
+#include <fstream>
 
 #include "nadine/video/video_source.h"
 
@@ -216,4 +217,116 @@ TEST_CASE("the video config is read with checks") {
   CHECK_THROWS_AS(read_video_feed_config(unknown.child("video")), ConfigError);
   auto no_path = ConfigNode::parse("video:\n  source: file\n");
   CHECK_THROWS_AS(read_video_feed_config(no_path.child("video")), ConfigError);
+}
+
+namespace {
+
+std::string base64(const std::vector<std::uint8_t>& bytes) {
+  static const char* alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const unsigned v = (bytes[i] << 16) | (bytes[i + 1] << 8) | bytes[i + 2];
+    for (int shift : {18, 12, 6, 0}) out += alphabet[(v >> shift) & 63];
+  }
+  if (i < bytes.size()) {
+    const unsigned v = (bytes[i] << 16) | (i + 1 < bytes.size() ? bytes[i + 1] << 8 : 0);
+    out += alphabet[(v >> 18) & 63];
+    out += alphabet[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? alphabet[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+// A recording as `nadine spy record --video` writes it: a header line, then one JSON line per
+// sample. Three frames of camera 0 at 0, 100 and 250 ms (grey levels 20, 120, 220), one of camera
+// 5, and a sample of another topic.
+std::filesystem::path write_recording(const std::string& name) {
+  const auto path = std::filesystem::temp_directory_path() / ("nadine_video_test_" + name + ".jsonl");
+  std::ofstream out(path);
+  out << R"({"nadine_recording":1,"started_unix_ns":1,"topics":["sensor/video_frame","perception/faces"]})" << "\n";
+  const std::vector<std::pair<long, int>> frames = {{5'000'000, 20}, {105'000'000, 120}, {255'000'000, 220}};
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const auto encoded = encode_frame(cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(frames[i].second)), FrameEncoding::kJpeg, 90);
+    REQUIRE(encoded.ok());
+    out << R"({"t_ns":)" << frames[i].first << R"(,"source_ns":0,"topic":"sensor/video_frame","sample":{"camera_id":0,"seq":)"
+        << i << R"(,"stamp":0,"width":64,"height":48,"encoding":"jpeg","data":")" << base64(encoded->data) << "\"}}\n";
+    if (i == 0) {
+      out << R"({"t_ns":50000000,"source_ns":0,"topic":"perception/faces","sample":{"camera_id":0,"faces":[]}})" << "\n";
+      const auto gray = encode_frame(cv::Mat(48, 64, CV_8UC1, cv::Scalar(0)), FrameEncoding::kGray8, 90);
+      out << R"({"t_ns":60000000,"source_ns":0,"topic":"sensor/video_frame","sample":{"camera_id":5,"width":64,"height":48,"encoding":"gray8","data":")"
+          << base64(gray->data) << "\"}}\n";
+    }
+  }
+  return path;
+}
+
+}  // namespace
+
+TEST_CASE("a spy recording replays its video frames with the recorded timing, and loops") {
+  const auto path = write_recording("replay");
+  ManualClock clock(millis(1000));
+  VideoFeedConfig config;
+  config.source = "replay";
+  config.path = path.string();
+  config.encoding = FrameEncoding::kBgr8;
+  config.loop = true;
+  auto source = make_source(config, clock);
+  REQUIRE(source.ok());
+  VideoFeed feed(config, std::move(source).value(), clock);
+
+  auto level_of = [](const VideoFrame& f) { return static_cast<int>(f.data[0]); };
+  auto first = feed.poll();
+  REQUIRE(first.ok());
+  REQUIRE(first->frame.has_value());
+  CHECK(std::abs(level_of(*first->frame) - 20) <= 3);
+  CHECK(first->frame->stamp == millis(1000));
+  CHECK(!feed.poll()->frame.has_value());  // the next one is 100 ms later
+  clock.advance_ms(99);
+  CHECK(!feed.poll()->frame.has_value());
+  clock.advance_ms(1);
+  auto second = feed.poll();
+  REQUIRE(second->frame.has_value());
+  CHECK(std::abs(level_of(*second->frame) - 120) <= 3);  // camera 5's frame at 60 ms is not replayed
+  CHECK(second->frame->stamp == millis(1100));
+  clock.advance_ms(150);
+  auto third = feed.poll();
+  REQUIRE(third->frame.has_value());
+  CHECK(std::abs(level_of(*third->frame) - 220) <= 3);
+  CHECK(third->frame->seq == 2);
+  // Looping starts again from the first frame, timed from now.
+  auto again = feed.poll();
+  REQUIRE(again->frame.has_value());
+  CHECK(std::abs(level_of(*again->frame) - 20) <= 3);
+  CHECK(!feed.poll()->frame.has_value());
+}
+
+TEST_CASE("bad or frameless recordings are clear errors") {
+  ManualClock clock;
+  CHECK(make_replay_source("/nonexistent/rec.jsonl", clock)->open().error().code == ErrorCode::kNotFound);
+  const auto dir = std::filesystem::temp_directory_path();
+  {
+    std::ofstream(dir / "nadine_video_test_noframes.jsonl")
+        << R"({"nadine_recording":1,"topics":[]})" << "\n"
+        << R"({"t_ns":1,"topic":"perception/faces","sample":{}})" << "\n";
+  }
+  auto frameless = make_replay_source(dir / "nadine_video_test_noframes.jsonl", clock)->open();
+  REQUIRE(!frameless.ok());
+  CHECK(frameless.error().code == ErrorCode::kNotFound);
+  CHECK(frameless.error().message.find("--video") != std::string::npos);
+  { std::ofstream(dir / "nadine_video_test_notjson.jsonl") << "hello\n"; }
+  CHECK(make_replay_source(dir / "nadine_video_test_notjson.jsonl", clock)->open().error().code == ErrorCode::kMalformed);
+  {
+    std::ofstream(dir / "nadine_video_test_baddata.jsonl")
+        << R"({"nadine_recording":1})" << "\n"
+        << R"({"t_ns":1,"topic":"sensor/video_frame","sample":{"width":64,"height":48,"encoding":"jpeg","data":"AAAA"}})" << "\n";
+  }
+  auto bad = make_replay_source(dir / "nadine_video_test_baddata.jsonl", clock);
+  REQUIRE(bad->open().ok());
+  auto read = bad->read();
+  REQUIRE(!read.ok());
+  CHECK(read.error().code == ErrorCode::kMalformed);
+  auto config = ConfigNode::parse("video:\n  source: replay\n  path: /tmp/x.jsonl\n");
+  CHECK(read_video_feed_config(config.child("video")).source == "replay");
 }

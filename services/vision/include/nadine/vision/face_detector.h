@@ -35,6 +35,18 @@ class FaceDetector {
 // Builds the configured detector; a missing cascade or model file is an error naming it.
 Result<std::unique_ptr<FaceDetector>> make_face_detector(const DetectionConfig& config);
 
+// A second, independent cue for a new face: dlib's HOG detector run on the region around a
+// cascade's box. Cascades fire on textures (folds of clothes, hair, foliage); HOG on gradients
+// of the whole face, so the two rarely agree on the same wrong window.
+class FaceVerifier {
+ public:
+  virtual ~FaceVerifier() = default;
+  // True when the verifier also sees a face of about this size at about this place.
+  virtual bool confirms(const cv::Mat& bgr, const BoxPx& box) = 0;
+};
+// nullptr when the config needs no verifier (verify "none", or a detector that is not a cascade).
+std::unique_ptr<FaceVerifier> make_face_verifier(const DetectionConfig& config);
+
 // The search region around a face box: widened `factor` times about its centre, clipped to the frame.
 cv::Rect search_region(const BoxPx& box, double factor, const cv::Size& frame);
 // Drops boxes that overlap a better-scored one by more than `max_iou`.

@@ -2,7 +2,8 @@
 // Open-set identity per track (perception.md §5): a track becomes a known user after the gallery
 // matches that user on votes_to_know of the last vote_window good frames, keeps it until
 // disagreements_to_drop consecutive good frames disagree, and is enrolled as a new user after
-// good_frames_to_enrol good frames without a match or a near miss. Known users get fresh samples
+// good_frames_to_enrol good frames without a match or a near miss (never from a track that already
+// had an identity: the same face must not become a second user). Known users get fresh samples
 // at most once per refresh interval, only from strong matches.
 #include <opencv2/core.hpp>
 
@@ -57,6 +58,7 @@ class IdentityResolver {
     int unmatched_good = 0;
     std::vector<std::pair<double, cv::Mat>> candidates;  // (sharpness, crop) while unknown
     bool blocked = false;  // forgotten: never enrol from this track
+    bool was_known = false;  // lost its identity: never enrol a second user from this track
   };
 
   IdentityConfig config_;

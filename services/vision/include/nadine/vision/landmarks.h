@@ -29,7 +29,8 @@ class DlibHogDetector {
  public:
   static std::unique_ptr<DlibHogDetector> create(bool upsample);
   virtual ~DlibHogDetector() = default;
-  virtual std::vector<std::pair<BoxPx, float>> detect(const cv::Mat& gray) = 0;
+  // Boxes with their SVM score; `adjust_threshold` < 0 accepts weaker windows (dlib's own default 0).
+  virtual std::vector<std::pair<BoxPx, float>> detect(const cv::Mat& gray, double adjust_threshold = 0.0) = 0;
 };
 
 }  // namespace nadine::vision

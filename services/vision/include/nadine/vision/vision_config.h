@@ -19,6 +19,8 @@ struct DetectionConfig {
   double yunet_score = 0.9;       // YuNet score threshold
   double full_frame_hz = 5;       // full-frame searches per second; frames between search near tracks only
   std::string contrast = "clahe"; // clahe | equalize | none: grey preprocessing for cascades and HOG
+  // A cascade's new face becomes a track only when dlib's HOG detector also finds it (none: off).
+  std::string verify = "dlib_hog";  // dlib_hog | none; cascades only
 };
 
 struct TrackingConfig {

@@ -18,6 +18,7 @@
 namespace nadine::vision {
 
 class FaceDetector;
+class FaceVerifier;
 class FaceTracker;
 class FaceGallery;
 class IdentityResolver;
@@ -32,13 +33,14 @@ struct ExpressionFeatures;
 // CPU time (this thread) per stage in one process() call, milliseconds (0 when the stage did not run).
 struct StageTimes {
   bool full_detection = false;  // a full-frame face search (else only near the tracks)
-  double decode_ms = 0, detect_ms = 0, track_ms = 0, identity_ms = 0, expression_ms = 0, people_ms = 0, total_ms = 0;
-  int identity_runs = 0, expression_runs = 0;
+  double decode_ms = 0, detect_ms = 0, verify_ms = 0, track_ms = 0, identity_ms = 0, expression_ms = 0, people_ms = 0, total_ms = 0;
+  int identity_runs = 0, expression_runs = 0, verify_runs = 0;
   bool people_ran = false;
 };
 
 struct VisionOutput {
   std::vector<FaceObservation> faces;  // confirmed tracks seen in this frame
+  std::vector<BoxPx> detections;       // every box the detector accepted this frame (before tracking)
   std::vector<PersonObservation> people;  // latest HOG result (refreshed when people_updated)
   bool people_updated = false;
   std::vector<UserStateEvent> user_events;
@@ -65,6 +67,9 @@ class VisionPipeline {
   const FaceGallery& gallery() const { return *gallery_; }
   const VisionConfig& config() const { return config_; }
   std::string active_user() const;
+  // Tracks started so far (tentative ones included) and how many of them were confirmed.
+  std::uint64_t tracks_started() const;
+  std::uint64_t tracks_confirmed() const;
 
  private:
   struct TrackState;
@@ -72,6 +77,7 @@ class VisionPipeline {
 
   VisionConfig config_;
   std::unique_ptr<FaceDetector> detector_;
+  std::unique_ptr<FaceVerifier> verifier_;  // null: detections need no second cue
   std::unique_ptr<FaceTracker> tracker_;
   std::unique_ptr<FaceGallery> gallery_;
   std::unique_ptr<IdentityResolver> identity_;

@@ -77,10 +77,15 @@ std::unique_ptr<VideoSource> make_camera_source(const CameraSettings& settings, 
 std::unique_ptr<VideoSource> make_file_source(const std::filesystem::path& path);
 // Every image (jpg, jpeg, png, bmp, ppm, pgm, tif, tiff, webp) in a folder, sorted by file name.
 std::unique_ptr<VideoSource> make_folder_source(const std::filesystem::path& folder);
+// The sensor/video_frame samples of a `nadine spy record --video` file, each handed out when its
+// recorded offset from the first has passed on `clock` (paced false: as fast as read). Frames of
+// the first camera in the file only; stamps are the re-based recorded times.
+std::unique_ptr<VideoSource> make_replay_source(const std::filesystem::path& recording, const Clock& clock,
+                                                bool paced = true);
 
 struct VideoFeedConfig {
   std::uint16_t camera_id = 0;          // the key of sensor/video_frame
-  std::string source = "camera";        // camera | file | folder
+  std::string source = "camera";        // camera | file | folder | replay (a spy recording)
   std::string path;                      // file or folder for those sources
   CameraSettings camera;                 // for the camera source
   double fps = 0.0;                      // output rate; 0: the file's rate (folder: 10), camera: as delivered
