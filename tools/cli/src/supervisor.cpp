@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -44,6 +45,7 @@ void Supervisor::spawn(Child& child) {
     line(child, std::string("cannot create a pipe: ") + std::strerror(errno));
     return;
   }
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) {
     line(child, std::string("cannot fork: ") + std::strerror(errno));
@@ -55,6 +57,11 @@ void Supervisor::spawn(Child& child) {
     // Child: its own process group, so a Ctrl-C in the terminal reaches only the supervisor,
     // which then stops the children in order.
     setpgid(0, 0);
+    // A supervisor that dies without stopping its children (SIGKILL) must not leave a robot
+    // running: the kernel sends them SIGTERM. (Tied to the forking thread, which lives as long as
+    // the supervisor polls.)
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(1);  // it died before prctl took effect
     dup2(fds[1], STDOUT_FILENO);
     dup2(fds[1], STDERR_FILENO);
     std::vector<char*> argv;

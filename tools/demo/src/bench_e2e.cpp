@@ -7,6 +7,7 @@
 // plus the agent's own timings field of the last segment.
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -72,8 +73,13 @@ Child spawn(const std::vector<std::string>& argv, const std::vector<std::string>
   int fds[2];
   Child c;
   if (pipe(fds) != 0) return c;
+  const pid_t parent = getpid();
   c.pid = fork();
   if (c.pid == 0) {
+    // The benchmark killed must not leave its mesh running: the kernel sends SIGTERM, which
+    // nadine-demo answers by stopping its services.
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(1);
     dup2(fds[1], STDOUT_FILENO);
     // Not this terminal: nadine-demo --keep-running would take what is typed here as speech.
     const int devnull = open("/dev/null", O_RDONLY);
@@ -217,6 +223,8 @@ Samples run_delay(int delay_ms, int iterations, int warmup, int domain, const st
     if (i < warmup) continue;
     if (!ok) {
       ++s.failures;
+      std::fprintf(stderr, "turn %d (\"%s\"): %s\n", i, u.text().c_str(),
+                   response_id.empty() ? "no response within 30 s" : !last ? "no last segment within 30 s" : "no audio of the response");
       continue;
     }
     s.stage["utterance->first_segment"].push_back(ms(t0, t_first));
