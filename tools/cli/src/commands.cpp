@@ -178,10 +178,20 @@ int command_status(int argc, char** argv) {
   auto participant = participant_for(args, "nadine-status");
   auto sub = dds::Subscriber<nadine::Heartbeat>::create(participant, dds::topics::kHeartbeat).value();
   std::map<std::string, nadine::Heartbeat> latest;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms);
-  while (std::chrono::steady_clock::now() < end) {
+  // Discovery matches the services' writers one by one, some a second or two after the others:
+  // listen at least --wait-ms, then until no new service has appeared for a second (heartbeats
+  // come at 2 Hz), at most 5 s longer.
+  const auto start = std::chrono::steady_clock::now();
+  const auto min_end = start + std::chrono::milliseconds(wait_ms);
+  const auto max_end = min_end + 5s;
+  auto last_new = start;
+  while (true) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= max_end || (now >= min_end && now - last_new >= 1s)) break;
     auto hb = sub->wait_next(50ms);
-    if (hb) latest[hb->service().to_string()] = *hb;
+    if (!hb) continue;
+    if (!latest.count(hb->service().to_string())) last_new = std::chrono::steady_clock::now();
+    latest[hb->service().to_string()] = *hb;
   }
   if (latest.empty()) {
     std::printf("no service is running on domain %d\n", participant->domain_id());
