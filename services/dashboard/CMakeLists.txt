@@ -4,8 +4,9 @@ nadine_library(nadine_dashboard
   SOURCES
     src/dashboard_config.cpp
     src/dashboard_state.cpp
+    src/face_crops.cpp
   DEPS nadine_common
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 
 # The page is embedded into the binary at build time (rebuilt when web/index.html changes).
 set(_dashboard_page_cpp ${CMAKE_CURRENT_BINARY_DIR}/index_html.cpp)
@@ -25,7 +26,8 @@ nadine_unit_test(dashboard_test
   SOURCES
     test/dashboard_state_test.cpp
     test/dashboard_config_test.cpp
-  DEPS nadine_dashboard nlohmann_json::nlohmann_json)
+    test/face_crops_test.cpp
+  DEPS nadine_dashboard nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 
 nadine_unit_test(dashboard_http_test
   SOURCES

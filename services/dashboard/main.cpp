@@ -10,12 +10,13 @@ int main(int argc, char** argv) {
     using namespace nadine::dashboard;
     const DashboardConfig config = read_dashboard_config(ctx.config().child("dashboard"));  // ConfigError -> exit 2
     DashboardState state(config, nadine::SystemClock::instance());
-    auto adapter = DashboardAdapter::create(ctx.participant(), state);
+    FaceCrops crops(nadine::SystemClock::instance());
+    auto adapter = DashboardAdapter::create(ctx.participant(), state, &crops);
     if (!adapter) {
       nadine::log::error("cannot subscribe: {}", adapter.error().message);
       return 1;
     }
-    auto server = DashboardServer::start(state, *parse_listen_address(config.listen));
+    auto server = DashboardServer::start(state, *parse_listen_address(config.listen), &crops);
     if (!server) {
       nadine::log::error("{}", server.error().message);
       return 1;

@@ -87,9 +87,20 @@ HeartbeatEvent DashboardAdapter::to_event(const nadine::Heartbeat& h) {
 }
 
 Result<std::unique_ptr<DashboardAdapter>> DashboardAdapter::create(std::shared_ptr<dds::Participant> participant,
-                                                                   DashboardState& state) {
+                                                                   DashboardState& state, FaceCrops* crops) {
   std::unique_ptr<DashboardAdapter> self(new DashboardAdapter(state));
   namespace t = dds::topics;
+  if (crops) {
+    // The camera's frames, kept (not decoded) until vision says whose face is where on them.
+    Status frames = self->subscribe<nadine::VideoFrame>(participant, t::kVideoFrame, [crops](DashboardState&, const nadine::VideoFrame& m) {
+      crops->on_frame(m.camera_id(), m.seq(), m.encoding().to_string(), static_cast<int>(m.width()), static_cast<int>(m.height()), m.data());
+    });
+    if (!frames) return frames.error();
+    Status forgets = self->subscribe<nadine::MemoryEvent>(participant, t::kMemoryEvent, [crops](DashboardState&, const nadine::MemoryEvent& m) {
+      if (m.kind() == "forget") crops->forget(m.user_id().to_string());
+    });
+    if (!forgets) return forgets.error();
+  }
   Status ok = self->subscribe<nadine::ActuatorState>(
       participant, t::kActuatorState, [](DashboardState& s, const nadine::ActuatorState& m) {
         ChannelValues joints;
@@ -120,8 +131,9 @@ Result<std::unique_ptr<DashboardAdapter>> DashboardAdapter::create(std::shared_p
   ok = self->subscribe<nadine::UserState>(
       participant, t::kUserState, [](DashboardState& s, const nadine::UserState& m) { s.on_user(to_event(m)); });
   if (!ok) return ok.error();
-  ok = self->subscribe<nadine::FaceArray>(participant, t::kFaces, [](DashboardState& s, const nadine::FaceArray& m) {
+  ok = self->subscribe<nadine::FaceArray>(participant, t::kFaces, [crops](DashboardState& s, const nadine::FaceArray& m) {
     std::vector<FaceEvent> faces;
+    std::vector<FaceBox> boxes;
     for (const nadine::Face& f : m.faces()) {
       FaceEvent e;
       e.track_id = f.track_id();
@@ -137,9 +149,11 @@ Result<std::unique_ptr<DashboardAdapter>> DashboardAdapter::create(std::shared_p
       e.height = f.bbox().height();
       e.expression = f.expression().label().to_string();
       e.expression_confidence = f.expression().confidence();
+      boxes.push_back({e.user_id, e.x, e.y, e.width, e.height});
       faces.push_back(std::move(e));
     }
     s.on_faces(m.camera_id(), faces);
+    if (crops) crops->on_faces(m.camera_id(), m.seq(), boxes);
   });
   if (!ok) return ok.error();
   ok = self->subscribe<nadine::Heartbeat>(

@@ -6,6 +6,7 @@
 
 #include "nadine/common/result.h"
 #include "nadine/dashboard/dashboard_state.h"
+#include "nadine/dashboard/face_crops.h"
 #include "nadine/dds/endpoint.h"
 
 namespace nadine::dashboard {
@@ -13,7 +14,7 @@ namespace nadine::dashboard {
 class DashboardAdapter {
  public:
   static Result<std::unique_ptr<DashboardAdapter>> create(std::shared_ptr<dds::Participant> participant,
-                                                          DashboardState& state);
+                                                          DashboardState& state, FaceCrops* crops = nullptr);
   ~DashboardAdapter();
 
   // Message -> state event conversions (public for tests).

@@ -41,7 +41,8 @@ void DashboardServer::stop() {
   if (thread_.joinable()) thread_.join();
 }
 
-Result<std::unique_ptr<DashboardServer>> DashboardServer::start(DashboardState& state, const ListenAddress& address) {
+Result<std::unique_ptr<DashboardServer>> DashboardServer::start(DashboardState& state, const ListenAddress& address,
+                                                                const FaceCrops* crops) {
   std::unique_ptr<DashboardServer> self(new DashboardServer(state));
   DashboardServer* raw = self.get();
   httplib::Server& server = self->impl_->server;
@@ -56,6 +57,17 @@ Result<std::unique_ptr<DashboardServer>> DashboardServer::start(DashboardState& 
     res.set_header("Cache-Control", "no-store");
     res.set_content(index_html(), "text/html; charset=utf-8");
   });
+  if (crops) {
+    server.Get(R"(/api/face/([A-Za-z0-9_.-]{1,11})\.jpg)", [crops](const httplib::Request& req, httplib::Response& res) {
+      res.set_header("Cache-Control", "no-store");
+      if (auto jpeg = crops->jpeg_of(req.matches[1].str())) {
+        res.set_content(*jpeg, "image/jpeg");
+      } else {
+        res.status = 404;
+        res.set_content("no face of this person yet", "text/plain");
+      }
+    });
+  }
   server.Get("/api/state", [raw](const httplib::Request&, httplib::Response& res) {
     res.set_header("Cache-Control", "no-store");
     res.set_content(raw->state_.snapshot_json(), "application/json");

@@ -83,6 +83,32 @@ TEST_CASE("the server serves the page, the snapshot and 404s", "[dashboard][http
   CHECK(missing->status == 404);
 }
 
+TEST_CASE("/api/face/<user>.jpg serves the person's face crop, 404 before there is one", "[dashboard][http]") {
+  nadine::ManualClock clock(0);
+  d::DashboardState state(d::DashboardConfig{}, clock);
+  d::FaceCrops crops(clock);
+  auto server = d::DashboardServer::start(state, d::ListenAddress{"127.0.0.1", 0}, &crops);
+  REQUIRE(server);
+  httplib::Client client("127.0.0.1", (*server)->port());
+  auto missing = client.Get("/api/face/u-1.jpg");
+  REQUIRE(missing);
+  CHECK(missing->status == 404);
+
+  // A grey 64x64 camera frame with u-1's face box on it.
+  crops.on_frame(0, 7, "gray8", 64, 64, std::vector<std::uint8_t>(64 * 64, 128));
+  crops.on_faces(0, 7, {{"u-1", 16, 16, 32, 32}});
+  auto face = client.Get("/api/face/u-1.jpg");
+  REQUIRE(face);
+  CHECK(face->status == 200);
+  CHECK(face->get_header_value("Content-Type") == "image/jpeg");
+  REQUIRE(face->body.size() > 2);
+  CHECK(static_cast<unsigned char>(face->body[0]) == 0xFF);  // JPEG SOI marker
+  CHECK(static_cast<unsigned char>(face->body[1]) == 0xD8);
+  auto bad = client.Get("/api/face/..%2Fetc.jpg");
+  REQUIRE(bad);
+  CHECK(bad->status == 404);
+}
+
 TEST_CASE("a port in use is a clear error", "[dashboard][http]") {
   nadine::ManualClock clock(0);
   d::DashboardState state(d::DashboardConfig{}, clock);

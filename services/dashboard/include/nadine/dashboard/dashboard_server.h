@@ -10,6 +10,7 @@
 
 #include "nadine/common/result.h"
 #include "nadine/dashboard/dashboard_state.h"
+#include "nadine/dashboard/face_crops.h"
 
 namespace nadine::dashboard {
 
@@ -18,8 +19,10 @@ const std::string& index_html();
 
 class DashboardServer {
  public:
-  // Binds host:port (port 0: the OS picks one) and serves on a background thread.
-  static Result<std::unique_ptr<DashboardServer>> start(DashboardState& state, const ListenAddress& address);
+  // Binds host:port (port 0: the OS picks one) and serves on a background thread. With `crops`,
+  // GET /api/face/<user_id>.jpg serves that person's face (404 when there is none yet).
+  static Result<std::unique_ptr<DashboardServer>> start(DashboardState& state, const ListenAddress& address,
+                                                        const FaceCrops* crops = nullptr);
   ~DashboardServer();  // stops, closes open SSE streams, joins
 
   int port() const { return port_; }
