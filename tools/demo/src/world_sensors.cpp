@@ -10,6 +10,7 @@
 #include <cctype>
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <random>
 
 #include "nadine/audio/wav_file.h"
@@ -23,6 +24,7 @@ using SteadyClock = std::chrono::steady_clock;
 namespace {
 
 constexpr int kWidth = 640, kHeight = 480;
+constexpr double kRoomNoise = 12.0;  // standard deviation of a quiet room, far below speech
 
 std::shared_ptr<const std::vector<std::uint8_t>> encode(const cv::Mat& scene) {
   std::vector<std::uint8_t> jpeg;
@@ -174,10 +176,22 @@ Result<double> WorldMicrophone::say(const std::string& text, const std::string& 
   }
   auto pcm = audio::read_wav_file(wav);
   if (!pcm) return pcm.error();
-  const std::vector<std::int16_t> samples = to_mic_rate(*pcm);
+  const std::vector<std::int16_t> speech = to_mic_rate(*pcm);
+  // The line with its own stretch of room before and after it, the room's noise seeded by the
+  // line's text: the microphone then carries the same samples for the same line in every run
+  // (asr-bridge's pre-roll included), whatever the timing, so what pocketsphinx hears is repeatable.
+  std::mt19937 rng(static_cast<std::uint32_t>(std::hash<std::string>{}(voice + "|" + text)));
+  std::normal_distribution<double> room(0.0, kRoomNoise);
+  const std::size_t lead = kSampleRate / 2, tail = kSampleRate / 5;  // 500 ms > the 300 ms pre-roll
+  std::vector<std::int16_t> line;
+  line.reserve(lead + speech.size() + tail);
+  for (std::size_t i = 0; i < lead + speech.size() + tail; ++i) {
+    const double voice_sample = i >= lead && i < lead + speech.size() ? speech[i - lead] : 0.0;
+    line.push_back(static_cast<std::int16_t>(std::clamp(voice_sample + room(rng), -32768.0, 32767.0)));
+  }
   std::lock_guard lock(mutex_);
-  pending_.insert(pending_.end(), samples.begin(), samples.end());
-  return static_cast<double>(samples.size()) / kSampleRate;
+  pending_.insert(pending_.end(), line.begin(), line.end());
+  return static_cast<double>(speech.size()) / kSampleRate;
 }
 
 void WorldMicrophone::wait_until_quiet() {
@@ -188,7 +202,7 @@ void WorldMicrophone::wait_until_quiet() {
 void WorldMicrophone::run() {
   constexpr int kChunk = kSampleRate / 50;  // 20 ms
   std::mt19937 rng(7);
-  std::normal_distribution<double> room(0.0, 12.0);  // a quiet room, far below speech
+  std::normal_distribution<double> room(0.0, kRoomNoise);
   nadine::AudioChunk chunk;
   chunk.mic_id(0);
   chunk.sample_rate(kSampleRate);
@@ -200,12 +214,12 @@ void WorldMicrophone::run() {
     {
       std::lock_guard lock(mutex_);
       for (int i = 0; i < kChunk; ++i) {
-        double s = room(rng);
-        if (!pending_.empty()) {
-          s += pending_.front();
+        if (!pending_.empty()) {  // a line, its room noise already in it
+          samples[i] = pending_.front();
           pending_.pop_front();
+        } else {
+          samples[i] = static_cast<std::int16_t>(std::clamp(room(rng), -32768.0, 32767.0));
         }
-        samples[i] = static_cast<std::int16_t>(std::clamp(s, -32768.0, 32767.0));
       }
       now_quiet = pending_.empty();
     }
