@@ -263,11 +263,6 @@ int any_free_loopback_port() {
   return port;
 }
 
-std::string lowercase(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
 bool on_path(const std::string& program) {
   const char* path = std::getenv("PATH");
   std::stringstream dirs(path ? path : "");
@@ -746,7 +741,7 @@ int run(const Options& opt) {
       }
       case StepKind::kCheckMemory: {
         auto [code, out] = memory_of(user);
-        const bool found = code == 0 && lowercase(out).find(lowercase(step.text)) != std::string::npos;
+        const bool found = code == 0 && nadine::demo::lower(out).find(nadine::demo::lower(step.text)) != std::string::npos;
         const bool held = code == 0 && found != step.absent;
         std::printf("   memory of %s %s \"%s\": %s\n", step.person.c_str(), step.absent ? "lacks" : "holds", step.text.c_str(),
                     held ? "\033[32myes\033[0m" : "\033[31mNO\033[0m");
@@ -775,9 +770,7 @@ int run(const Options& opt) {
     }
     for (const auto& passage : step.expect.retrieved) {
       // Show where the expected passage came from: the knowledge the agent put into the prompt.
-      std::string lower_json = reply.retrieved_json, lower_passage = passage;
-      for (auto* s : {&lower_json, &lower_passage}) std::transform(s->begin(), s->end(), s->begin(), [](unsigned char c) { return std::tolower(c); });
-      const auto at = lower_json.find(lower_passage);
+      const auto at = nadine::demo::lower(reply.retrieved_json).find(nadine::demo::lower(passage));
       if (at != std::string::npos) {
         const std::size_t from = at > 60 ? at - 60 : 0;
         std::printf("   \033[2m[retrieved: …%s…]\033[0m\n", reply.retrieved_json.substr(from, passage.size() + 120).c_str());
@@ -806,7 +799,7 @@ int run(const Options& opt) {
     for (const auto& [user, texts] : said) {
       auto [code, out] = memory_of(user);
       for (const auto& text : texts) {
-        if (code != 0 || lowercase(out).find(lowercase(text)) == std::string::npos) {
+        if (code != 0 || nadine::demo::lower(out).find(nadine::demo::lower(text)) == std::string::npos) {
           std::printf("\033[31m✗ memory of %s lacks the turn \"%s\"\033[0m\n", user.c_str(), text.c_str());
           ++failed;
         }

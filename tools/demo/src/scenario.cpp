@@ -8,12 +8,12 @@
 
 namespace nadine::demo {
 
-namespace {
-
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
 }
+
+namespace {
 
 std::vector<std::string> strings(const YAML::Node& node) {
   std::vector<std::string> out;
