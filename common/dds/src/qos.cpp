@@ -10,12 +10,23 @@ eprosima::fastrtps::Duration_t duration_ms(std::int64_t ms) {
   return eprosima::fastrtps::Duration_t(static_cast<int32_t>(ms / 1000), static_cast<uint32_t>((ms % 1000) * 1000000));
 }
 
+constexpr int32_t kMaxInstances = 100000;
+
 template <class Q>
 void apply(const QosSpec& spec, Q& q) {
   q.reliability().kind = spec.reliability == Reliability::kReliable ? RELIABLE_RELIABILITY_QOS : BEST_EFFORT_RELIABILITY_QOS;
   q.durability().kind = spec.durability == Durability::kTransientLocal ? TRANSIENT_LOCAL_DURABILITY_QOS : VOLATILE_DURABILITY_QOS;
   q.history().kind = KEEP_LAST_HISTORY_QOS;
   q.history().depth = spec.history_depth;
+  // Fast DDS 2.9's resource defaults hold at most 10 instances: an 11th key was refused (the
+  // writer's write() failed, a reader dropped it without a word), so `nadine status` listed 10 of
+  // the 11 services and an 11th person's user_state never left vision. Instances are bounded by
+  // what the keys name (services, people, cameras, microphones). The writer's pool maximum is
+  // depth x max_instances, so this must be a number, not LENGTH_UNLIMITED; it is a ceiling, not a
+  // preallocation.
+  q.resource_limits().max_instances = kMaxInstances;
+  q.resource_limits().max_samples_per_instance = spec.history_depth;
+  q.resource_limits().max_samples = LENGTH_UNLIMITED;
   if (spec.deadline_ms > 0) q.deadline().period = duration_ms(spec.deadline_ms);
   if (spec.lifespan_ms > 0) q.lifespan().duration = duration_ms(spec.lifespan_ms);
   q.liveliness().kind = spec.liveliness == Liveliness::kManualByTopic ? MANUAL_BY_TOPIC_LIVELINESS_QOS

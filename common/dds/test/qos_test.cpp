@@ -3,6 +3,7 @@
 
 #include <cstdlib>
 #include <map>
+#include <set>
 #include <thread>
 
 #include "nadine/dds/endpoint.h"
@@ -30,6 +31,9 @@ TEST_CASE("writer and reader QoS follow the topic table") {
     CHECK((w.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS) == reliable);
     CHECK((r.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS) == reliable);
     CHECK(w.history().depth == spec->qos.history_depth);
+    CHECK(w.resource_limits().max_instances >= 100000);
+    CHECK(r.resource_limits().max_instances >= 100000);
+    CHECK(r.resource_limits().max_samples_per_instance == spec->qos.history_depth);
     const bool latched = spec->qos.durability == Durability::kTransientLocal;
     CHECK((w.durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS) == latched);
   }
@@ -85,6 +89,29 @@ TEST_CASE("a deep transient-local history reaches a late joiner whole") {
     REQUIRE(got.has_value());
     CHECK(got->turn_id() == "t" + std::to_string(i));
   }
+}
+
+TEST_CASE("a keyed topic carries more instances than the vendor default of ten") {
+  // One writer, 25 people (perception/user_state is keyed by user_id): the writer keeps each
+  // person's latest state and a late reader receives every one of them.
+  auto a = make_participant("writer");
+  auto pub = Publisher<nadine::UserState>::create(a, topics::kUserState).value();
+  constexpr int kPeople = 25;
+  for (int i = 0; i < kPeople; ++i) {
+    nadine::UserState state;
+    state.user_id("u-" + std::to_string(i));
+    state.present(true);
+    REQUIRE(pub->write(state));
+  }
+  auto b = make_participant("reader");
+  auto sub = Subscriber<nadine::UserState>::create(b, topics::kUserState).value();
+  std::set<std::string> seen;
+  while (seen.size() < kPeople) {
+    auto got = sub->wait_next(10s);
+    if (!got) break;
+    seen.insert(got->user_id().to_string());
+  }
+  CHECK(seen.size() == kPeople);
 }
 
 TEST_CASE("an incompatible QoS pair is counted") {
