@@ -178,18 +178,30 @@ int command_status(int argc, char** argv) {
   auto participant = participant_for(args, "nadine-status");
   auto sub = dds::Subscriber<nadine::Heartbeat>::create(participant, dds::topics::kHeartbeat).value();
   std::map<std::string, nadine::Heartbeat> latest;
-  // Discovery matches the services' writers one by one, some a second or two after the others:
-  // listen at least --wait-ms, then until no new service has appeared for a second (heartbeats
-  // come at 2 Hz), at most 5 s longer.
+  // A newcomer learns of some participants only at their next periodic announcement (1 s in the
+  // loopback profile; Fast DDS 2.9 loses most replies to its first one): listen at least --wait-ms,
+  // then until no new service has appeared for a second (heartbeats come at 2 Hz), at most 5 s longer.
   const auto start = std::chrono::steady_clock::now();
   const auto min_end = start + std::chrono::milliseconds(wait_ms);
   const auto max_end = min_end + 5s;
   auto last_new = start;
+  // --verbose: the discovery timeline on stderr (when each writer matched, when each service's
+  // first beat arrived), to tell a participant not discovered from a writer that sends nothing.
+  const bool verbose = args.flags.count("--verbose") > 0;
+  int matched = -1;
   while (true) {
     const auto now = std::chrono::steady_clock::now();
     if (now >= max_end || (now >= min_end && now - last_new >= 1s)) break;
     auto hb = sub->wait_next(50ms);
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (verbose && sub->matched() != matched) {
+      matched = sub->matched();
+      std::fprintf(stderr, "%6.3f s  %d heartbeat writers matched\n", t, matched);
+    }
     if (!hb) continue;
+    if (verbose && !latest.count(hb->service().to_string())) {
+      std::fprintf(stderr, "%6.3f s  first beat from %s\n", t, hb->service().c_str());
+    }
     if (!latest.count(hb->service().to_string())) last_new = std::chrono::steady_clock::now();
     latest[hb->service().to_string()] = *hb;
   }

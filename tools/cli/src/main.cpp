@@ -46,7 +46,7 @@ void usage() {
       "\n"
       "  demo [--text]                 the whole robot offline, with the scripted scenario\n"
       "  up [--config FILE]            launch and supervise the services the config names\n"
-      "  status                        which services are alive (from their heartbeats)\n"
+      "  status [--wait-ms N] [--verbose]  which services are alive (from their heartbeats)\n"
       "  chat [--user ID] [--name N]   talk to the robot from the terminal\n"
       "  say TEXT [--user ID]          one utterance, for scripts\n"
       "  spy list|echo T|hz T|record F|replay F   watch the mesh through Cyclone DDS\n"
