@@ -607,18 +607,10 @@ int run(const Options& opt) {
           std::this_thread::sleep_for(20ms);  // polling the supervisor's table, not synchronising on time
         }
       } else {
-        back = board.wait_active({victim}, 15s, static_cast<std::uint32_t>(pid));
-        if (!back) {
-          // Seen in about one chaos run in four: the restarted service beats (a fresh reader such
-          // as `nadine status` sees it) but this long-lived reader gets nothing from the new
-          // writer. Say so, and look again with a new reader.
-          std::printf("\033[33m[chaos] no heartbeat of the new %s on the old reader after 15 s; new reader\033[0m\n", victim.c_str());
-          heartbeats.reset();
-          heartbeats = nadine::dds::Subscriber<nadine::Heartbeat>::create(*participant, nadine::dds::topics::kHeartbeat,
-                                                                           [&](const nadine::Heartbeat& hb) { board.on(hb); })
-                           .value();
-          back = board.wait_active({victim}, 45s, static_cast<std::uint32_t>(pid));
-        }
+        // The reader that has listened since the start must hear the new writer: it once missed it
+        // in about one run in four (Fast DDS's default of 10 instances on a keyed topic, with 11
+        // services beating; common/dds/src/qos.cpp).
+        back = board.wait_active({victim}, 30s, static_cast<std::uint32_t>(pid));
       }
       std::printf("\033[33m[chaos] SIGKILL %s (pid %d): %s in %.0f ms\033[0m\n", victim.c_str(), pid,
                   back ? "back" : "NOT back", ms_since(t0));
@@ -818,7 +810,9 @@ int run(const Options& opt) {
     const std::string user = id_of(label);
     if (senses && scenario->people.count(label)) {
       const auto& p = scenario->people.at(label);
-      camera->show({p.face_image, p.face_crop, p.face_scale});
+      if (auto shown = camera->show({p.face_image, p.face_crop, p.face_scale}); !shown) {
+        std::printf("\033[33m(the camera cannot show %s: %s)\033[0m\n", label.c_str(), shown.error().message.c_str());
+      }
     }
     std::printf("\nThe robot stays up%s. Type to talk to it as %s (an empty line or Ctrl-D ends, Ctrl-C stops);\n"
                 "from another terminal: nadine chat --config %s --domain %d --user %s\n",
