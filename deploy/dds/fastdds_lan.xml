@@ -32,6 +32,16 @@
           <transport_id>udp_lan</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
+        <!-- Announce every second (default 3 s): Fast DDS 2.9 loses most replies to a newcomer's
+             first announcement, so a late joiner waits one period per peer it missed
+             (configs/dds/fastdds_loopback.xml). -->
+        <builtin>
+          <discovery_config>
+            <leaseAnnouncement>
+              <sec>1</sec>
+            </leaseAnnouncement>
+          </discovery_config>
+        </builtin>
       </rtps>
     </participant>
   </profiles>

@@ -1,5 +1,5 @@
 # System tests: deployment files and whole-mesh scenarios.
-nadine_dds_test(deploy_test SOURCES deploy_test.cpp DEPS nadine_common yaml-cpp TIMEOUT 300)
+nadine_dds_test(deploy_test SOURCES deploy_test.cpp DEPS nadine_common nadine_dds yaml-cpp TIMEOUT 300)
 include(${CMAKE_CURRENT_LIST_DIR}/scenarios.cmake)
 # tools/nadine up with a WAV source: spoken sentences answered, the robot's own voice (mixed into the
 # microphone) never answered.

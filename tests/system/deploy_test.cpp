@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <string>
 
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
 #include "nadine/common/robot_config.h"
 
 namespace fs = std::filesystem;
@@ -73,4 +75,21 @@ TEST_CASE("each service's config.yaml is the section configs/default.yaml carrie
     }
   }
   CHECK(compared >= 10);
+}
+
+TEST_CASE("every Fast DDS profile in the repository parses") {
+  // A profile with a typo is ignored at run time with only a vendor log line, and the service then
+  // runs on the vendor defaults (multicast on every interface): parse them all here. Parsing
+  // creates no participant, so no profile sends anything.
+  int checked = 0;
+  for (const char* folder : {"configs/dds", "deploy/dds"}) {
+    for (const auto& entry : fs::directory_iterator(fs::path(NADINE_SOURCE_DIR) / folder)) {
+      if (entry.path().extension() != ".xml" || entry.path().filename().string().rfind("fastdds", 0) != 0) continue;
+      INFO(entry.path().string());
+      CHECK(eprosima::fastdds::dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(
+                entry.path().string()) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+      ++checked;
+    }
+  }
+  CHECK(checked >= 3);
 }
