@@ -25,6 +25,17 @@ asr:
     tail_ms: 300               # and this long after it finished (echo, playback latency)
     lead_ms: 200               # a turn opened this shortly before "started" was the robot's voice
     max_gate_ms: 30000         # reopen if "finished" never arrives
+    barge_in_margin_db: 10.0   # with echo cancellation: gated audio must be this much louder to be speech
+  echo_cancel:
+    mode: auto                 # auto (on when built with webrtc-audio-processing) | on (required) | off (gating only)
+    suppression: low           # low | moderate | high: residual-echo suppression vs. the user's voice over the robot
+    align: stamps              # stamps: robot audio meets the mic audio of its play time (same host) | arrival: in arrival order
+    stream_delay_ms: 0         # loudspeaker-to-microphone delay hint; delay_agnostic estimates the real one
+    delay_agnostic: true       # WebRTC finds the (unknown, drifting) delay itself
+    extended_filter: true      # 128 ms echo tail instead of 48 ms
+    max_far_end_ms: 1000       # robot audio (speech/audio_out) queued at most; the oldest is dropped
+    far_end_active_dbfs: -60.0 # robot audio above this counts as audible (ERLE, convergence)
+    min_erle_db: 12.0          # barge-in only once ~1 s of the robot's voice was cancelled this well
   direction:
     enabled: true              # GCC-PHAT when chunks have both channels below
     left_channel: 0            # the microphone on the robot's left (direction_deg + = left)

@@ -16,10 +16,15 @@ int main(int argc, char** argv) {
   return nadine::dds::run_service(argc, argv, "asr-bridge", [](nadine::dds::ServiceContext& ctx) {
     using namespace nadine::asr;
     const AsrConfig config = read_asr_config(ctx.config().child("asr"));  // ConfigError -> exit 2
-    nadine::log::info("backend {}, vad {}, end of turn after {} ms, self-voice gate {}, direction {} (d = {} m)",
+    nadine::log::info("backend {}, vad {}, end of turn after {} ms, self-voice gate {}, echo cancellation {}, "
+                      "direction {} (d = {} m)",
                       config.backend, config.vad, config.endpoint.end_silence_ms,
-                      config.self_voice.enabled ? "on" : "off", config.direction.enabled ? "on" : "off",
-                      config.direction.mic_spacing_m);
+                      config.self_voice.enabled ? "on" : "off",
+                      echo_cancellation_wanted(config.echo_cancel)
+                          ? fmt::format("on ({} suppression, barge-in +{} dB)", config.echo_cancel.suppression,
+                                        config.self_voice.barge_in_margin_db)
+                          : std::string(echo_cancellation_available() ? "off" : "off (not built)"),
+                      config.direction.enabled ? "on" : "off", config.direction.mic_spacing_m);
     if (config.backend == "http") nadine::log::info("http asr at {}", transcription_endpoint(config.http.url));
     // Utterance ids stay unique across restarts: start time and pid.
     const std::string prefix = fmt::format("asr-{:x}-{}", nadine::wall_clock_now() / 1'000'000, ::getpid());
@@ -50,8 +55,17 @@ int main(int argc, char** argv) {
     (*adapter)->run_until_stopped();
     if (typing.joinable()) typing.join();
     const auto& s = (*adapter)->pipeline().stats();
-    nadine::log::info("stopping: {} chunks, {} missing, {} utterances, {} discarded, {} self-voice, {} backend errors",
-                      s.chunks, s.missing_chunks, s.utterances, s.discarded, s.self_voice, s.backend_errors);
+    nadine::log::info("stopping: {} chunks, {} missing, {} utterances, {} discarded, {} self-voice, {} barge-in, "
+                      "{} backend errors",
+                      s.chunks, s.missing_chunks, s.utterances, s.discarded, s.self_voice, s.barge_in_turns,
+                      s.backend_errors);
+    if (auto* echo = (*adapter)->pipeline_mut().echo_canceller()) {
+      const auto e = echo->stats();
+      nadine::log::info("echo canceller: {} frames, {} far-end frames ({} dropped), ERLE {} (webrtc {}), {} errors",
+                        e.frames, e.far_end_frames, e.dropped_far_frames,
+                        e.erle_db() ? fmt::format("{:.1f} dB", *e.erle_db()) : std::string("n/a"),
+                        e.webrtc_erle_db ? fmt::format("{} dB", *e.webrtc_erle_db) : std::string("n/a"), e.errors);
+    }
     return 0;
   });
 }

@@ -4,6 +4,9 @@
 // (speech/audio_out) is mixed back into the microphone by sensor-gateway's simulated room
 // (`sensors.audio.echo`), so the microphone hears every answer — and no answer may come back as an
 // utterance: as many robot responses as the person spoke sentences, none of them interrupted.
+// asr-bridge's echo canceller (on by default when built with webrtc-audio-processing) cleans the
+// microphone with speech/audio_out as the far end; its gated audio may then open a turn above the
+// barge-in threshold, so the result also says the residual echo never did.
 //
 // The mesh is started as `nadine up --config FILE --only ...` from the built executables
 // (NADINE_BIN_DIR) on this test's private domain: every service but sensor-gateway first; once
@@ -343,12 +346,24 @@ TEST_CASE("nadine up with a WAV microphone answers each spoken sentence once and
   const std::string mic_log = microphone.output();
   const int mesh_code = mesh.stop();
   const auto t_end = Clock::now();
+  // asr-bridge's echo canceller (on by default when built with webrtc-audio-processing) says at
+  // exit how much of the robot's voice (speech/audio_out) it was fed and how much echo it removed.
+  const std::string mesh_log = mesh.output();
+  const bool aec_on = mesh_log.find("echo cancellation on") != std::string::npos;
+  long aec_far_frames = -1;
+  std::string aec_line;
+  if (const auto at = mesh_log.find("echo canceller: "); at != std::string::npos) {
+    aec_line = mesh_log.substr(at, mesh_log.find('\n', at) - at);
+    if (const auto f = aec_line.find(" frames, "); f != std::string::npos)
+      aec_far_frames = std::strtol(aec_line.c_str() + f + 9, nullptr, 10);
+  }
   auto seconds = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
   WARN("wav_up: files + mesh ready " << seconds(t_ready - t0) << " s, audio " << audio_seconds
                                      << " s played in " << seconds(t_played - t_ready) << " s, total "
                                      << seconds(t_end - t0) << " s; echo chunks " << echo_chunks
                                      << ", voice onsets " << onsets << ", turns with partials "
                                      << partial_turns << "\n"
+                                     << (aec_on ? aec_line : std::string("echo cancellation off")) << "\n"
                                      << transcript);
   INFO(transcript);
   INFO(mic_log);
@@ -366,6 +381,10 @@ TEST_CASE("nadine up with a WAV microphone answers each spoken sentence once and
   CHECK(interrupted == 0);
   // The microphone did hear the robot (at least half a second of each answer), so the above means something.
   CHECK(echo_chunks >= 25 * static_cast<int>(kSentences.size()));
+  // With the canceller on, the robot's voice reached it (20 ms chunks = 2 frames each, at least
+  // half a second of each answer): the no-self-utterance result above held with it cleaning the
+  // microphone and the barge-in threshold, not the plain gate, deciding during the answers.
+  if (aec_on) CHECK(aec_far_frames >= 50 * static_cast<long>(kSentences.size()));
   CHECK(mic_code == 0);
   CHECK(mesh_code == 0);
   fs::remove_all(dir);

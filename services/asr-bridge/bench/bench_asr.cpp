@@ -2,7 +2,13 @@
 // final utterance. Speech is flite's (generated now into a temp dir) plus Debian's goforward.raw.
 //
 //   nadine-bench-asr [--backend pocketsphinx|http|text|all] [--http-url URL] [--realtime] [--partial-ms N]
-//                    [--fwdflat yes|no] [--json]
+//                    [--fwdflat yes|no] [--aec on|off] [--echo] [--json]
+//
+// --aec sets asr.echo_cancel.mode (default: the config's, auto = on when built with WebRTC).
+// --echo adds the robot: after every sentence it answers (flite "rms"), fed as the far end
+// (speech/audio_out, 22.05 kHz, 60 ms ahead) and mixed into the microphone at gain 0.7, 30 ms late;
+// with the canceller on, the answers must not become utterances (the gate is not told, so only the
+// canceller keeps them out). The canceller's own CPU time and ERLE are printed when it runs.
 //
 // Fast mode feeds the audio as fast as the pipeline takes it: RTF = processing time / audio time,
 // and the endpoint delay is the time spent in the on_audio() call that completes the end-of-turn
@@ -38,7 +44,28 @@ double seconds_since(SteadyClock::time_point t0) {
 struct Corpus {
   audio::PcmAudio stream;
   std::vector<std::string> references;
+  std::vector<float> far16;  // --echo: the robot's voice as played, 16 kHz, aligned with stream
 };
+
+bool g_echo = false;
+
+void add_robot_answer(Corpus& c, std::mt19937& rng) {
+  static const std::optional<audio::PcmAudio> answer = test::flite_speech("I see. Tell me more about that.", "rms");
+  if (!answer) {
+    std::cerr << "flite/sox failed for the robot's answer\n";
+    std::exit(2);
+  }
+  const std::size_t at = c.stream.samples.size();
+  c.far16.resize(at, 0.0f);
+  for (auto v : answer->samples) c.far16.push_back(v);
+  test::append_noise(c.stream, answer->seconds() + 1.2, -65, rng);
+  c.far16.resize(c.stream.samples.size(), 0.0f);
+  // The room: the answer reaches the microphone at gain 0.7, 30 ms late.
+  constexpr std::size_t kDelay = 480;
+  for (std::size_t i = at; i + kDelay < c.stream.samples.size() && i < at + answer->samples.size(); ++i)
+    c.stream.samples[i + kDelay] = static_cast<std::int16_t>(
+        std::clamp(c.stream.samples[i + kDelay] + 0.7 * c.far16[i], -32768.0, 32767.0));
+}
 
 Corpus build_corpus() {
   Corpus c;
@@ -54,6 +81,7 @@ Corpus build_corpus() {
     test::append(c.stream, *speech);
     test::append_noise(c.stream, 1.2, -65, rng);
     c.references.push_back(s);
+    if (g_echo) add_robot_answer(c, rng);
   }
   auto raw = audio::read_raw_file("/usr/share/pocketsphinx/test/data/goforward.raw", {16000, 1});
   if (raw) {
@@ -82,6 +110,25 @@ double percentile(std::vector<double> v, double p) {
 
 int g_partial_ms = -1;  // --partial-ms: override asr.partial_interval_ms
 int g_fwdflat = -1;     // --fwdflat yes|no: override asr.pocketsphinx.fwdflat
+std::string g_aec;      // --aec on|off: override asr.echo_cancel.mode
+
+// The far end as animation-engine sends it: 22.05 kHz mono 20 ms chunks stamped with play time.
+std::vector<audio::AudioChunk> far_chunks(const std::vector<float>& far16) {
+  Resampler up(16000, 22050);
+  std::vector<float> out;
+  up.process(far16.data(), far16.size(), out);
+  std::vector<audio::AudioChunk> chunks;
+  for (std::size_t at = 0; at + 441 <= out.size(); at += 441) {
+    audio::AudioChunk c;
+    c.seq = chunks.size();
+    c.stamp = static_cast<Nanos>(chunks.size()) * millis(20);  // relative; the caller adds the stream's origin
+    c.sample_rate = 22050;
+    for (std::size_t i = 0; i < 441; ++i)
+      c.samples.push_back(static_cast<std::int16_t>(std::clamp(std::lround(out[at + i]), -32768L, 32767L)));
+    chunks.push_back(std::move(c));
+  }
+  return chunks;
+}
 
 Figures run_backend(const std::string& backend, const Corpus& corpus, const std::string& http_url, bool realtime) {
   Figures f;
@@ -89,6 +136,7 @@ Figures run_backend(const std::string& backend, const Corpus& corpus, const std:
   AsrConfig config;
   if (g_partial_ms >= 0) config.partial_interval_ms = static_cast<std::uint32_t>(g_partial_ms);
   if (g_fwdflat >= 0) config.pocketsphinx.fwdflat = g_fwdflat == 1;
+  if (!g_aec.empty()) config.echo_cancel.mode = g_aec;
   config.backend = backend;
   config.http.url = http_url;
   config.http.fallback = "none";
@@ -108,11 +156,22 @@ Figures run_backend(const std::string& backend, const Corpus& corpus, const std:
   audio::WavAudioSource source(sc, corpus.stream, clock, audio::sleep_on_system_clock());
   (void)source.open();
   std::vector<std::string> hyps;
+  const auto far = far_chunks(corpus.far16);
+  std::size_t next_far = 0, index = 0;
+  Nanos origin = -1;
   const auto t0 = SteadyClock::now();
   double busy = 0;
   while (true) {
     auto chunk = source.read_chunk();
     if (!chunk || !chunk->has_value()) break;
+    if (origin < 0) origin = (*chunk)->stamp;
+    // The robot's audio arrives 60 ms (three chunks) before it plays.
+    while (next_far < far.size() && next_far <= index + 3) {
+      audio::AudioChunk c = far[next_far++];
+      c.stamp += origin;
+      pipeline.on_far_end(c);
+    }
+    ++index;
     // In real time, the chunk became available at stamp + duration (the source waited for that).
     const Nanos available = (*chunk)->stamp + (*chunk)->duration();
     const auto c0 = SteadyClock::now();
@@ -129,6 +188,16 @@ Figures run_backend(const std::string& backend, const Corpus& corpus, const std:
   for (auto& e : pipeline.flush())
     if (auto* u = std::get_if<UtteranceEvent>(&e); u && u->is_final) hyps.push_back(u->text);
   f.processing_s = realtime ? busy : seconds_since(t0);
+  if (auto* echo = pipeline.echo_canceller()) {
+    const auto e = echo->stats();
+    char line[200];
+    std::snprintf(line, sizeof line, "AEC on, ERLE %s dB (webrtc %s)",
+                  e.erle_db() ? std::to_string(*e.erle_db()).substr(0, 4).c_str() : "-",
+                  e.webrtc_erle_db ? std::to_string(*e.webrtc_erle_db).c_str() : "-");
+    f.note = line;
+  } else {
+    f.note = "AEC off";
+  }
   f.audio_s = corpus.stream.seconds();
   f.utterances = hyps.size();
   if (backend != "text") {
@@ -177,8 +246,11 @@ int main(int argc, char** argv) {
     else if (a == "--realtime") realtime = true;
     else if (a == "--partial-ms" && i + 1 < argc) g_partial_ms = std::atoi(argv[++i]);
     else if (a == "--fwdflat" && i + 1 < argc) g_fwdflat = std::string(argv[++i]) == "yes" ? 1 : 0;
+    else if (a == "--aec" && i + 1 < argc && (std::string(argv[i + 1]) == "on" || std::string(argv[i + 1]) == "off"))
+      g_aec = argv[++i];
+    else if (a == "--echo") g_echo = true;
     else {
-      std::cerr << "usage: nadine-bench-asr [--backend pocketsphinx|http|text|all] [--http-url URL] [--realtime] [--partial-ms N] [--fwdflat yes|no] [--json]\n";
+      std::cerr << "usage: nadine-bench-asr [--backend pocketsphinx|http|text|all] [--http-url URL] [--realtime] [--partial-ms N] [--fwdflat yes|no] [--aec on|off] [--echo] [--json]\n";
       return 2;
     }
   }
@@ -205,7 +277,7 @@ int main(int argc, char** argv) {
       note = "local replay server (bridge overhead only; WER meaningless)";
     }
     Figures f = run_backend(b, corpus, url, realtime);
-    if (note.empty()) note = f.note;
+    note = note.empty() ? f.note : note + "; " + f.note;
     const double rtf = f.audio_s > 0 ? f.processing_s / f.audio_s : 0;
     const double wer = 100.0 * f.errors.rate();
     if (json) {

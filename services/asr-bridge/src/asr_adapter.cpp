@@ -26,6 +26,7 @@ AsrAdapter::AsrAdapter(std::unique_ptr<AsrPipeline> pipeline, const Clock& clock
 AsrAdapter::~AsrAdapter() {
   // Subscribers first: their listener threads call enqueue().
   audio_.reset();
+  audio_out_.reset();
   robot_speech_.reset();
   faces_.reset();
   users_.reset();
@@ -46,6 +47,13 @@ Result<std::unique_ptr<AsrAdapter>> AsrAdapter::create(std::shared_ptr<dds::Part
       participant, dds::topics::kAudioChunk, [me](const nadine::AudioChunk& m) { me->enqueue(from_message(m)); });
   if (!audio) return audio.error();
   self->audio_ = std::move(audio).value();
+  // The robot's own voice is needed only to cancel its echo; without a canceller it is not heard.
+  if (me->pipeline_->echo_canceller() != nullptr) {
+    auto audio_out = dds::Subscriber<nadine::AudioChunk>::create(
+        participant, dds::topics::kAudioOut, [me](const nadine::AudioChunk& m) { me->enqueue(FarEnd{from_message(m)}); });
+    if (!audio_out) return audio_out.error();
+    self->audio_out_ = std::move(audio_out).value();
+  }
   auto speech = dds::Subscriber<nadine::RobotSpeech>::create(
       participant, dds::topics::kRobotSpeech, [me](const nadine::RobotSpeech& m) {
         if (auto state = parse_robot_speech_state(m.state().to_string())) me->enqueue(*state);
@@ -168,6 +176,8 @@ std::size_t AsrAdapter::process() {
   for (Input& input : batch) {
     if (auto* chunk = std::get_if<audio::AudioChunk>(&input)) {
       publish(pipeline_->on_audio(*chunk));
+    } else if (auto* far = std::get_if<FarEnd>(&input)) {
+      pipeline_->on_far_end(far->chunk);
     } else if (auto* state = std::get_if<RobotSpeechState>(&input)) {
       publish(pipeline_->on_robot_speech(*state));
     } else if (auto* faces = std::get_if<Faces>(&input)) {

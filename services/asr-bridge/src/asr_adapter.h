@@ -1,8 +1,10 @@
 #pragma once
 // AsrAdapter: binds AsrPipeline to DDS. Listener threads only queue what arrives (audio chunks,
-// robot-speech states, faces, user states, typed text) in arrival order; one processing thread
+// the robot's played audio from speech/audio_out, robot-speech states, faces, user states, typed
+// text) in arrival order; one processing thread
 // (run_until_stopped, or a test calling process()) owns the pipeline, feeds the inputs in that
-// order (so the self-voice gate sees robot speech where it fell in the audio) and publishes
+// order (so the self-voice gate sees robot speech, and the echo canceller the robot's audio, where
+// it fell in the microphone's audio) and publishes
 // perception/voice_activity and perception/utterance.
 #include <chrono>
 #include <condition_variable>
@@ -41,6 +43,8 @@ class AsrAdapter {
   std::uint64_t dropped_inputs() const;
   std::uint64_t inputs_received() const;
   const AsrPipeline& pipeline() const { return *pipeline_; }
+  // For counters that are refreshed when read (the echo canceller's); only on the processing thread.
+  AsrPipeline& pipeline_mut() { return *pipeline_; }
 
   static nadine::Utterance to_message(const UtteranceEvent& u, Nanos stamp);
   static nadine::VoiceActivity to_message(const VoiceActivityEvent& v);
@@ -61,7 +65,10 @@ class AsrAdapter {
   struct Typed {
     std::string text, user_id;
   };
-  using Input = std::variant<audio::AudioChunk, RobotSpeechState, Faces, UserStateInput, Typed>;
+  struct FarEnd {
+    audio::AudioChunk chunk;
+  };
+  using Input = std::variant<audio::AudioChunk, FarEnd, RobotSpeechState, Faces, UserStateInput, Typed>;
 
   AsrAdapter(std::unique_ptr<AsrPipeline> pipeline, const Clock& clock);
   void enqueue(Input input);
@@ -72,6 +79,7 @@ class AsrAdapter {
   std::unique_ptr<dds::Publisher<nadine::VoiceActivity>> activity_;
   std::unique_ptr<dds::Publisher<nadine::Utterance>> utterances_;
   std::unique_ptr<dds::Subscriber<nadine::AudioChunk>> audio_;
+  std::unique_ptr<dds::Subscriber<nadine::AudioChunk>> audio_out_;  // only with an echo canceller
   std::unique_ptr<dds::Subscriber<nadine::RobotSpeech>> robot_speech_;
   std::unique_ptr<dds::Subscriber<nadine::FaceArray>> faces_;
   std::unique_ptr<dds::Subscriber<nadine::UserState>> users_;

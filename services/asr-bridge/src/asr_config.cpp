@@ -39,7 +39,23 @@ AsrConfig read_asr_config(ConfigNode n) {
   sv.get("tail_ms", c.self_voice.tail_ms, 0, 5000);
   sv.get("lead_ms", c.self_voice.lead_ms, 0, 2000);
   sv.get("max_gate_ms", c.self_voice.max_gate_ms, 1000, 600000);
+  sv.get("barge_in_margin_db", c.self_voice.barge_in_margin_db, 0, 60);
   sv.finish();
+
+  ConfigNode ec = n.child("echo_cancel");
+  ec.get_choice("mode", c.echo_cancel.mode, {"auto", "on", "off"});
+  ec.get_choice("suppression", c.echo_cancel.suppression, {"low", "moderate", "high"});
+  ec.get_choice("align", c.echo_cancel.align, {"stamps", "arrival"});
+  ec.get("stream_delay_ms", c.echo_cancel.stream_delay_ms, 0, 500);
+  ec.get("delay_agnostic", c.echo_cancel.delay_agnostic);
+  ec.get("extended_filter", c.echo_cancel.extended_filter);
+  ec.get("max_far_end_ms", c.echo_cancel.max_far_end_ms, 100, 10000);
+  ec.get("far_end_active_dbfs", c.echo_cancel.far_end_active_dbfs, -120, 0);
+  ec.get("min_erle_db", c.echo_cancel.min_erle_db, 0, 60);
+  if (c.echo_cancel.mode == "on" && !echo_cancellation_available())
+    ec.fail("mode", "is 'on' but this build has no echo canceller (install libwebrtc-audio-processing-dev and "
+                    "re-run cmake, or use auto/off)");
+  ec.finish();
 
   ConfigNode d = n.child("direction");
   d.get("enabled", c.direction.enabled);

@@ -9,6 +9,9 @@ namespace nadine::asr {
 
 namespace {
 
+// Far-end audio this recent (on the microphone's time line) means the canceller is working.
+constexpr Nanos kFarEndFresh = 1'000'000'000;
+
 Result<std::unique_ptr<AsrBackend>> build_backend(const AsrConfig& c) {
   if (c.backend == "text") return make_text_backend();
   if (c.backend == "pocketsphinx") return make_pocketsphinx_backend(c.pocketsphinx);
@@ -39,11 +42,18 @@ Result<std::unique_ptr<AsrPipeline>> AsrPipeline::create(const AsrConfig& config
   } else {
     vad = std::make_unique<EnergyVad>(config.energy, kAsrSampleRate);
   }
-  return std::make_unique<AsrPipeline>(config, std::move(backend).value(), std::move(vad), std::move(id_prefix));
+  std::unique_ptr<EchoCanceller> echo;
+  if (echo_cancellation_wanted(config.echo_cancel)) {
+    auto made = EchoCanceller::create(config.echo_cancel);
+    if (!made) return made.error();
+    echo = std::move(made).value();
+  }
+  return std::make_unique<AsrPipeline>(config, std::move(backend).value(), std::move(vad), std::move(id_prefix),
+                                       std::move(echo));
 }
 
 AsrPipeline::AsrPipeline(AsrConfig config, std::unique_ptr<AsrBackend> backend, std::unique_ptr<VoiceDetector> vad,
-                         std::string id_prefix)
+                         std::string id_prefix, std::unique_ptr<EchoCanceller> echo)
     : config_(std::move(config)),
       backend_(std::move(backend)),
       vad_(std::move(vad)),
@@ -51,6 +61,8 @@ AsrPipeline::AsrPipeline(AsrConfig config, std::unique_ptr<AsrBackend> backend, 
       endpointer_(config_.endpoint),
       gate_(config_.self_voice),
       attribution_(config_.attribution),
+      echo_(std::move(echo)),
+      level_(config_.energy, kAsrSampleRate),
       mic_id_(config_.mic_id) {}
 
 AsrPipeline::~AsrPipeline() = default;
@@ -71,6 +83,7 @@ void AsrPipeline::restart_stream(const audio::AudioChunk& chunk) {
   origin_ = chunk.stamp;
   samples_out_ = 0;
   pending_.clear();
+  uncleaned_.clear();
   have_stream_ = true;
 }
 
@@ -98,6 +111,8 @@ std::vector<AsrEvent> AsrPipeline::on_audio(const audio::AudioChunk& chunk) {
   if (have_stream_ && chunk.seq != last_seq_ + 1) {
     if (chunk.seq > last_seq_) {
       stats_.missing_chunks += chunk.seq - last_seq_ - 1;
+      // The far-end audio that played during the lost chunks has no microphone audio to meet.
+      if (echo_) echo_->skip_far_end(static_cast<Nanos>(chunk.seq - last_seq_ - 1) * chunk.duration());
       log::warn("asr: mic {} skipped {} chunk(s) after seq {}", mic_id_, chunk.seq - last_seq_ - 1, last_seq_);
     } else {
       log::info("asr: mic {} restarted at seq {}", mic_id_, chunk.seq);
@@ -120,9 +135,23 @@ std::vector<AsrEvent> AsrPipeline::on_audio(const audio::AudioChunk& chunk) {
   extract_mono(chunk.samples.data(), chunk.frames(), chunk.channels, channel, mono_);
   resampled_.clear();
   resampler_->process(mono_.data(), mono_.size(), resampled_);
-  pending_.insert(pending_.end(), resampled_.begin(), resampled_.end());
+  if (echo_) {
+    // The canceller works on whole 10 ms frames; a remainder waits for the next chunk.
+    uncleaned_.insert(uncleaned_.end(), resampled_.begin(), resampled_.end());
+    const std::size_t whole = uncleaned_.size() / EchoCanceller::kFrame * EchoCanceller::kFrame;
+    // Capture time of uncleaned_[0]: the samples before it are framed or waiting in pending_.
+    const Nanos at = origin_ + static_cast<Nanos>((samples_out_ + pending_.size()) * kNanosPerSecond / kAsrSampleRate);
+    echo_->process(uncleaned_.data(), whole, at);
+    pending_.insert(pending_.end(), uncleaned_.begin(), uncleaned_.begin() + static_cast<std::ptrdiff_t>(whole));
+    uncleaned_.erase(uncleaned_.begin(), uncleaned_.begin() + static_cast<std::ptrdiff_t>(whole));
+  } else {
+    pending_.insert(pending_.end(), resampled_.begin(), resampled_.end());
+  }
 
   const std::size_t frame_len = kAsrSampleRate * config_.endpoint.frame_ms / 1000;
+  // The canceller only lets gated audio through when it has the robot's audio to cancel: without
+  // speech/audio_out (lost, or not published) the gate works exactly as without a canceller.
+  const bool cancelling = cancelling_now();
   std::size_t used = 0;
   bool any_speech = false;
   while (pending_.size() - used >= frame_len) {
@@ -130,15 +159,24 @@ std::vector<AsrEvent> AsrPipeline::on_audio(const audio::AudioChunk& chunk) {
     samples_out_ += frame_len;
     const float* frame = pending_.data() + used;
     used += frame_len;
-    // Gated frames are never speech: they cannot open a turn, and teach the VAD nothing.
+    // Gated frames teach the VAD nothing. Without the canceller they are never speech; with it
+    // they are speech only above the stricter barge-in threshold.
     bool speech = false;
     if (gated) {
-      vad_->skip(frame, frame_len);
+      if (cancelling) {
+        speech = barge_in_speech(frame, frame_len);
+      } else {
+        vad_->skip(frame, frame_len);
+      }
+      level_.skip(frame, frame_len);
     } else {
       speech = vad_->is_speech(frame, frame_len);
+      level_.is_speech(frame, frame_len);
     }
     any_speech = any_speech || speech;
+    const bool was_open = endpointer_.in_utterance();
     on_frame(frame, frame_len, stamp, speech, out);
+    if (gated && !was_open && endpointer_.in_utterance()) ++stats_.barge_in_turns;
   }
   pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(used));
 
@@ -154,6 +192,25 @@ std::vector<AsrEvent> AsrPipeline::on_audio(const audio::AudioChunk& chunk) {
     }
   }
   return out;
+}
+
+bool AsrPipeline::cancelling_now() const {
+  if (!echo_ || !far_seen_ || !echo_->converged()) return false;
+  if (config_.echo_cancel.align == "stamps") {
+    // The robot's audio plays around now (or is queued to play soon) on the microphone's clock.
+    const Nanos until = echo_->far_end_played_until();
+    const Nanos ahead = millis(std::max<std::uint32_t>(config_.echo_cancel.max_far_end_ms, 1000)) + kFarEndFresh;
+    return until + kFarEndFresh >= audio_now_ && until <= audio_now_ + ahead;
+  }
+  return audio_now_ >= far_seen_at_ && audio_now_ - far_seen_at_ <= kFarEndFresh;
+}
+
+bool AsrPipeline::barge_in_speech(const float* frame, std::size_t count) {
+  const bool voice = vad_->classify(frame, count);
+  const double margin = endpointer_.in_utterance() ? config_.energy.continue_margin_db : config_.energy.start_margin_db;
+  const double threshold = std::max(level_.noise_floor_dbfs() + margin, config_.energy.min_speech_dbfs) +
+                           config_.self_voice.barge_in_margin_db;
+  return voice && frame_dbfs(frame, count) > threshold;
 }
 
 void AsrPipeline::on_frame(const float* frame, std::size_t count, Nanos stamp, bool speech,
@@ -271,6 +328,8 @@ std::vector<AsrEvent> AsrPipeline::on_robot_speech(RobotSpeechState state) {
   // robot's own voice arriving ahead of its "started" message: drop it. Otherwise the user had
   // been speaking and the turn ends here.
   const bool own_voice = endpointer_.utterance_start() + millis(config_.self_voice.lead_ms) >= gate_.started_at();
+  // With the canceller the user's turn need not end: it goes on under the barge-in threshold.
+  if (!own_voice && cancelling_now()) return out;
   Endpointer::Step step = endpointer_.finish_now();
   if (own_voice) {
     ++stats_.self_voice;
@@ -286,6 +345,23 @@ std::vector<AsrEvent> AsrPipeline::on_robot_speech(RobotSpeechState state) {
   }
   finish_utterance(step.discarded, out);
   return out;
+}
+
+void AsrPipeline::on_far_end(const audio::AudioChunk& chunk) {
+  if (!echo_) return;
+  ++stats_.far_end_chunks;
+  far_seen_ = true;
+  far_seen_at_ = audio_now_;
+  if (config_.echo_cancel.align == "stamps" && have_stream_ && !stats_.far_end_misaligned) {
+    const Nanos off = chunk.stamp - audio_now_;
+    if (off > millis(config_.echo_cancel.max_far_end_ms) + 2 * kFarEndFresh || off < -2 * kFarEndFresh) {
+      stats_.far_end_misaligned = true;
+      log::warn("asr: speech/audio_out stamps are {:.1f} s from the microphone's: not the same clock? The echo "
+                "canceller cannot align them (asr.echo_cancel.align: arrival does not need it)",
+                static_cast<double>(off) / 1e9);
+    }
+  }
+  echo_->on_far_end(chunk);
 }
 
 void AsrPipeline::on_faces(std::vector<FaceBearing> faces) { attribution_.on_faces(std::move(faces), audio_now_); }

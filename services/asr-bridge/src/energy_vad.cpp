@@ -42,6 +42,13 @@ bool EnergyVad::is_speech(const float* samples, std::size_t count) {
   return in_speech_;
 }
 
+bool EnergyVad::classify(const float* samples, std::size_t count) {
+  last_db_ = frame_dbfs(samples, count);
+  const double margin = in_speech_ ? config_.continue_margin_db : config_.start_margin_db;
+  in_speech_ = last_db_ > std::max(floor_db_ + margin, config_.min_speech_dbfs);
+  return in_speech_;
+}
+
 void EnergyVad::skip(const float* samples, std::size_t count) {
   last_db_ = frame_dbfs(samples, count);
   in_speech_ = false;

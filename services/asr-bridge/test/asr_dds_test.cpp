@@ -14,6 +14,7 @@
 #include "nadine/dds/endpoint.h"
 #include "nadine/dds/test_participants.h"
 #include "nadine/dds/topics.h"
+#include "echo_scene.h"
 #include "test_audio.h"
 
 using namespace std::chrono_literals;
@@ -169,6 +170,101 @@ TEST_CASE("spoken sentences on sensor/audio_chunk come back as utterances", "[dd
     CHECK((*utterances)->wait_for([](const nadine::Utterance& x) { return x.is_final(); }, 500ms) == std::nullopt);
     CHECK((*adapter)->pipeline().stats().gated_chunks > 50);
   }
+}
+
+TEST_CASE("over DDS, the robot's voice on speech/audio_out is cancelled and a barge-in is heard", "[dds][aec]") {
+  if (!have_speech_tools() || !echo_cancellation_available()) {
+    WARN("skipped: flite, sox, pocketsphinx-en-us or webrtc-audio-processing is missing");
+    return;
+  }
+  AsrConfig config;
+  config.partial_interval_ms = 0;
+  // The test hands over the robot's whole sentence before the microphone audio (so nothing depends
+  // on how two topics interleave): the far-end queue must hold all of it.
+  config.echo_cancel.max_far_end_ms = 10000;
+  auto pipeline = AsrPipeline::create(config, "dds-aec");
+  REQUIRE(pipeline.ok());
+  REQUIRE((*pipeline)->echo_canceller() != nullptr);  // mode auto, built with WebRTC
+  auto adapter = AsrAdapter::create(ndds::testing::participant("a"), std::move(pipeline).value(),
+                                    SystemClock::instance());
+  REQUIRE(adapter.ok());
+  auto mic_pub = ndds::Publisher<nadine::AudioChunk>::create(ndds::testing::participant("b"), ndds::topics::kAudioChunk);
+  auto far_pub = ndds::Publisher<nadine::AudioChunk>::create(ndds::testing::participant("b"), ndds::topics::kAudioOut);
+  auto speech_pub = ndds::Publisher<nadine::RobotSpeech>::create(ndds::testing::participant("b"), ndds::topics::kRobotSpeech);
+  auto utterances = ndds::Subscriber<nadine::Utterance>::create(ndds::testing::participant("b"), ndds::topics::kUtterance);
+  auto activity = ndds::Subscriber<nadine::VoiceActivity>::create(ndds::testing::participant("b"), ndds::topics::kVoiceActivity);
+  REQUIRE(mic_pub.ok());
+  REQUIRE(far_pub.ok());
+  REQUIRE(speech_pub.ok());
+  REQUIRE(utterances.ok());
+  REQUIRE(activity.ok());
+  REQUIRE((*mic_pub)->wait_for_matched(1, 10s));
+  REQUIRE((*far_pub)->wait_for_matched(1, 10s));
+  REQUIRE((*speech_pub)->wait_for_matched(1, 10s));
+  REQUIRE((*utterances)->wait_for_matched(1, 10s));
+  REQUIRE((*activity)->wait_for_matched(1, 10s));
+
+  const auto robot = test::flite_speech(test::kRobotLine, "rms");
+  const auto user = test::flite_speech(test::kUserLine, "slt");
+  REQUIRE(robot.has_value());
+  REQUIRE(user.has_value());
+  const double user_at = 5.0;  // 4 s into the robot's sentence
+  const test::Scene sc = test::make_scene(*robot, &*user, user_at);
+  const Nanos start = millis(200000);
+
+  nadine::RobotSpeech started;
+  started.response_id("r-aec");
+  started.state("started");
+  REQUIRE((*speech_pub)->write(started));
+  REQUIRE((*speech_pub)->wait_for_acknowledgments(10000ms));
+  // speech/audio_out as animation-engine publishes it: 22.05 kHz chunks stamped with play time.
+  std::size_t inputs = 1;
+  std::size_t sent = 0;
+  for (audio::AudioChunk c : test::far_chunks(sc)) {
+    nadine::AudioChunk m;
+    m.seq(static_cast<std::uint32_t>(c.seq));
+    m.stamp(start + c.stamp);
+    m.sample_rate(c.sample_rate);
+    m.channels(c.channels);
+    m.samples(c.samples);
+    m.response_id("r-aec");
+    REQUIRE((*far_pub)->write(m));
+    ++inputs;
+    if (++sent % 25 == 0) REQUIRE((*far_pub)->wait_for_acknowledgments(10000ms));
+  }
+  REQUIRE((*far_pub)->wait_for_acknowledgments(10000ms));
+  // The microphone: the robot's echo with the user's sentence on top; the robot's "finished" when
+  // its sentence has played (the mic stream goes on for the end of the user's turn).
+  audio::PcmAudio mic;
+  mic.format = {16000, 1};
+  mic.samples = sc.mic;
+  inputs += publish_wav(**mic_pub, mic, 0, start);
+  nadine::RobotSpeech finished = started;
+  finished.state("finished");
+  REQUIRE((*speech_pub)->write(finished));
+  REQUIRE((*speech_pub)->wait_for_acknowledgments(10000ms));
+  inputs += 1;
+  process_until(**adapter, inputs);
+
+  const auto got = finals(**utterances, 1);
+  REQUIRE(got.size() == 1);
+  // The same audio as the in-process barge-in test: measured "you aren't a robot".
+  CHECK(word_errors(test::kUserLine, got[0].text()).edits <= 2);
+  CHECK(got[0].start() >= start + millis(static_cast<Nanos>(user_at * 1000) - 400));
+  CHECK(got[0].start() < start + millis(static_cast<Nanos>(sc.robot_end * 1000)));  // while the robot spoke
+  CHECK((*utterances)->wait_for([](const nadine::Utterance& x) { return x.is_final(); }, 500ms) == std::nullopt);
+  // voice_activity speaking: true while the robot talks is what the agent takes as barge-in.
+  std::size_t onsets = 0;
+  for (const auto& va : (*activity)->take_all())
+    if (va.speaking() && va.partial_text().empty()) ++onsets;
+  CHECK(onsets == 1);
+  const auto& stats = (*adapter)->pipeline().stats();
+  CHECK(stats.barge_in_turns == 1);
+  CHECK(stats.far_end_chunks == sent);
+  const auto echo = (*adapter)->pipeline_mut().echo_canceller()->stats();
+  CHECK(echo.dropped_far_frames == 0);
+  // Measured 8.9 dB: the user's voice, which must stay, counts as un-cancelled energy here.
+  CHECK(echo.erle_db().value_or(0) > 5.0);
 }
 
 TEST_CASE("the asr-bridge executable turns published audio into an utterance", "[dds]") {

@@ -23,6 +23,16 @@ TEST_CASE("the service's config.yaml reads and equals the built-in defaults", "[
   CHECK(c.http.timeout_ms == d.http.timeout_ms);
   CHECK(c.http.fallback == "pocketsphinx");
   CHECK(c.partial_interval_ms == d.partial_interval_ms);
+  CHECK(c.self_voice.barge_in_margin_db == d.self_voice.barge_in_margin_db);
+  CHECK(c.echo_cancel.mode == d.echo_cancel.mode);
+  CHECK(c.echo_cancel.suppression == d.echo_cancel.suppression);
+  CHECK(c.echo_cancel.align == d.echo_cancel.align);
+  CHECK(c.echo_cancel.stream_delay_ms == d.echo_cancel.stream_delay_ms);
+  CHECK(c.echo_cancel.delay_agnostic == d.echo_cancel.delay_agnostic);
+  CHECK(c.echo_cancel.extended_filter == d.echo_cancel.extended_filter);
+  CHECK(c.echo_cancel.max_far_end_ms == d.echo_cancel.max_far_end_ms);
+  CHECK(c.echo_cancel.far_end_active_dbfs == d.echo_cancel.far_end_active_dbfs);
+  CHECK(c.echo_cancel.min_erle_db == d.echo_cancel.min_erle_db);
 }
 
 TEST_CASE("bad asr config values are rejected with the key named", "[config]") {
@@ -37,6 +47,32 @@ TEST_CASE("bad asr config values are rejected with the key named", "[config]") {
   CHECK_THROWS_WITH(bad("asr:\n  http:\n    url: ftp://x\n"), Catch::Contains("not an http"));
   CHECK_THROWS_WITH(bad("asr:\n  endpoint:\n    silence: 3\n"), Catch::Contains("unknown key"));
   CHECK_THROWS_WITH(bad("asr:\n  colour: 3\n"), Catch::Contains("unknown key"));
+}
+
+TEST_CASE("bad echo_cancel and barge-in values are rejected with the key named", "[config][aec]") {
+  auto bad = [](const std::string& yaml) {
+    auto root = ConfigNode::parse(yaml);
+    return read_asr_config(root.child("asr"));
+  };
+  CHECK_THROWS_WITH(bad("asr:\n  echo_cancel:\n    mode: maybe\n"), Catch::Contains("asr.echo_cancel.mode"));
+  CHECK_THROWS_WITH(bad("asr:\n  echo_cancel:\n    suppression: max\n"),
+                    Catch::Contains("asr.echo_cancel.suppression"));
+  CHECK_THROWS_WITH(bad("asr:\n  echo_cancel:\n    max_far_end_ms: 20\n"),
+                    Catch::Contains("asr.echo_cancel.max_far_end_ms"));
+  CHECK_THROWS_WITH(bad("asr:\n  echo_cancel:\n    stream_delay_ms: -5\n"),
+                    Catch::Contains("asr.echo_cancel.stream_delay_ms"));
+  CHECK_THROWS_WITH(bad("asr:\n  echo_cancel:\n    tail: 3\n"), Catch::Contains("unknown key"));
+  CHECK_THROWS_WITH(bad("asr:\n  self_voice:\n    barge_in_margin_db: 99\n"),
+                    Catch::Contains("asr.self_voice.barge_in_margin_db"));
+  // "on" needs the canceller in this build; "auto" follows the build; "off" is always accepted.
+  const AsrConfig off = bad("asr:\n  echo_cancel:\n    mode: off\n");
+  CHECK_FALSE(echo_cancellation_wanted(off.echo_cancel));
+  CHECK(echo_cancellation_wanted(AsrConfig{}.echo_cancel) == echo_cancellation_available());
+  if (echo_cancellation_available()) {
+    CHECK(bad("asr:\n  echo_cancel:\n    mode: on\n").echo_cancel.mode == "on");
+  } else {
+    CHECK_THROWS_WITH(bad("asr:\n  echo_cancel:\n    mode: on\n"), Catch::Contains("libwebrtc-audio-processing-dev"));
+  }
 }
 
 TEST_CASE("NADINE_ASR_URL fills an empty http.url", "[config]") {

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "nadine/asr/asr_backend.h"
+#include "nadine/asr/echo_canceller.h"
 #include "nadine/asr/endpointer.h"
 #include "nadine/asr/gcc_phat.h"
 #include "nadine/asr/self_voice_gate.h"
@@ -23,6 +24,7 @@ struct AsrConfig {
   EnergyVadConfig energy;
   EndpointerConfig endpoint;
   SelfVoiceConfig self_voice;
+  EchoCancelConfig echo_cancel;
   DirectionConfig direction;
   AttributionConfig attribution;
   PocketsphinxConfig pocketsphinx;

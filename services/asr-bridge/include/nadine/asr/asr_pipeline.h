@@ -3,8 +3,9 @@
 // in; voice-activity and utterance events out. Everything runs on the caller's thread and on
 // audio time (chunk stamps), so a test drives it sample by sample with no clock at all.
 //
-//   chunk -> [mic filter, seq gaps] -> mono 16 kHz (resample) -> 20 ms frames -> VAD (gated while
-//   the robot talks) -> endpointer -> backend (streamed)        -> utterance (+ attribution)
+//   chunk -> [mic filter, seq gaps] -> mono 16 kHz (resample) -> [echo canceller, fed the robot's
+//   far-end audio] -> 20 ms frames -> VAD (gated, or a stricter barge-in threshold with the
+//   canceller, while the robot talks) -> endpointer -> backend (streamed) -> utterance (+ attribution)
 //   chunk (stereo) -> GCC-PHAT on speech frames -------------------> direction
 #include <memory>
 #include <optional>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "nadine/asr/asr_config.h"
+#include "nadine/asr/echo_canceller.h"
 #include "nadine/asr/resampler.h"
 #include "nadine/audio/audio_chunk.h"
 
@@ -55,17 +57,28 @@ class AsrPipeline {
     std::uint64_t self_voice = 0;      // turns dropped because they were the robot's voice
     std::uint64_t backend_errors = 0;
     std::uint64_t gate_expired = 0;    // "finished" never came; the gate reopened by itself
+    std::uint64_t far_end_chunks = 0;  // robot audio (speech/audio_out) handed to the echo canceller
+    std::uint64_t barge_in_turns = 0;  // turns opened while the robot spoke (echo canceller on)
+    bool far_end_misaligned = false;   // align: stamps, but far-end stamps are far from the mic's (warned once)
   };
 
-  // Builds the backend and the VAD named in `config` (fails if a model is missing). `id_prefix`
-  // makes utterance ids unique across restarts (the adapter passes host/pid/start time).
+  // Builds the backend, the VAD and the echo canceller named in `config` (fails if a model is
+  // missing, or echo_cancel.mode is "on" in a build without it). `id_prefix` makes utterance ids
+  // unique across restarts (the adapter passes host/pid/start time).
   static Result<std::unique_ptr<AsrPipeline>> create(const AsrConfig& config, std::string id_prefix);
+  // `echo` null: no echo cancellation (far-end audio is ignored, gated audio is never speech).
+  // With `echo`, gated audio may be barge-in speech only while the canceller has converged and has
+  // the robot's audio (align stamps: far-end play time within 1 s of the microphone's time; arrival: far-end audio
+  // arrived within the last 1 s of audio); otherwise the gate works as without a canceller.
   AsrPipeline(AsrConfig config, std::unique_ptr<AsrBackend> backend, std::unique_ptr<VoiceDetector> vad,
-              std::string id_prefix);
+              std::string id_prefix, std::unique_ptr<EchoCanceller> echo = nullptr);
   ~AsrPipeline();
 
   std::vector<AsrEvent> on_audio(const audio::AudioChunk& chunk);
   std::vector<AsrEvent> on_robot_speech(RobotSpeechState state);
+  // The robot's voice as played (speech/audio_out): queued for the echo canceller, in arrival
+  // order relative to on_audio (see echo_canceller.h). Ignored without a canceller.
+  void on_far_end(const audio::AudioChunk& chunk);
   void on_faces(std::vector<FaceBearing> faces);
   void on_user_state(const std::string& user_id, bool present, bool is_active_user);
   // Typed input (the "text" backend, a chat window): a final utterance at once.
@@ -79,10 +92,17 @@ class AsrPipeline {
   const AsrConfig& config() const { return config_; }
   const AsrBackend& backend() const { return *backend_; }
   const VoiceDetector& vad() const { return *vad_; }
+  // Null when echo cancellation is off.
+  EchoCanceller* echo_canceller() { return echo_.get(); }
 
  private:
   void restart_stream(const audio::AudioChunk& chunk);
   void on_frame(const float* frame, std::size_t count, Nanos stamp, bool speech, std::vector<AsrEvent>& out);
+  // Gated frame with the canceller on: speech only when the VAD says so on the cleaned signal and
+  // it is `barge_in_margin_db` above what would make it speech outside the gate.
+  bool barge_in_speech(const float* frame, std::size_t count);
+  // The canceller has the robot's audio to work with (far-end audio arrived recently).
+  bool cancelling_now() const;
   void finish_utterance(bool discarded, std::vector<AsrEvent>& out);
   std::string next_utterance_id();
 
@@ -95,6 +115,10 @@ class AsrPipeline {
   SpeakerAttribution attribution_;
   std::unique_ptr<Resampler> resampler_;
   std::unique_ptr<GccPhat> gcc_;
+  std::unique_ptr<EchoCanceller> echo_;
+  EnergyVad level_;                // noise floor of the cleaned signal, learnt outside the gate only
+  bool far_seen_ = false;          // far-end audio has arrived, last at far_seen_at_ (audio time)
+  Nanos far_seen_at_ = 0;
   Stats stats_;
 
   int mic_id_ = -1;                // -1 until the first chunk when not configured
@@ -104,6 +128,7 @@ class AsrPipeline {
   Nanos origin_ = 0;               // stamp of 16 kHz sample 0
   std::uint64_t samples_out_ = 0;  // 16 kHz samples framed so far
   std::vector<float> mono_, resampled_, pending_;
+  std::vector<float> uncleaned_;   // 16 kHz audio waiting for a whole 10 ms echo-canceller frame
   Nanos audio_now_ = 0;
   Nanos quiet_ = 0;                // silence before any turn (resets the direction sum)
 

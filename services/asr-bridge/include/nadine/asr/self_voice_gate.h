@@ -2,8 +2,9 @@
 // Keeps the robot from hearing itself: while speech/robot_speech says the robot talks (and for a
 // tail after it stops, for room echo and playback latency), audio is not allowed to open a user
 // turn. Events are placed on the audio time line when they arrive (the end of the audio processed
-// so far), so the gate never compares clocks of different processes. There is no echo canceller:
-// barge-in (the user talking over the robot) is not heard.
+// so far), so the gate never compares clocks of different processes. With the echo canceller on
+// (echo_canceller.h) gated audio is not thrown away but must clear a stricter threshold
+// (`barge_in_margin_db`), so the user can talk over the robot; without it gated audio is ignored.
 #include <cstdint>
 
 #include "nadine/common/clock.h"
@@ -17,6 +18,7 @@ struct SelfVoiceConfig {
   std::uint32_t tail_ms = 300;       // still gated this long after finished/interrupted
   std::uint32_t lead_ms = 200;       // a turn that opened this shortly before "started" was the robot
   std::uint32_t max_gate_ms = 30000; // a lost "finished" must not leave the robot deaf for ever
+  double barge_in_margin_db = 10.0;  // with echo cancellation: extra dB a gated frame needs to be speech
 };
 
 class SelfVoiceGate {

@@ -18,6 +18,9 @@ class VoiceDetector {
   virtual bool is_speech(const float* samples, std::size_t count) = 0;
   // Called for frames that must not teach the detector anything (the robot is speaking).
   virtual void skip(const float* samples, std::size_t count) {}
+  // A decision that, where the detector allows it, teaches it nothing (WebRTC's VAD adapts
+  // internally whatever it is fed, so there it is is_speech).
+  virtual bool classify(const float* samples, std::size_t count) { return is_speech(samples, count); }
   virtual void reset() = 0;
 };
 
@@ -36,6 +39,7 @@ class EnergyVad final : public VoiceDetector {
   std::string name() const override { return "energy"; }
   bool is_speech(const float* samples, std::size_t count) override;
   void skip(const float* samples, std::size_t count) override;
+  bool classify(const float* samples, std::size_t count) override;
   void reset() override;
   double noise_floor_dbfs() const { return floor_db_; }
   double last_energy_dbfs() const { return last_db_; }
