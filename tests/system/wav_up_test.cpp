@@ -7,6 +7,9 @@
 // asr-bridge's echo canceller (on by default when built with webrtc-audio-processing) cleans the
 // microphone with speech/audio_out as the far end; its gated audio may then open a turn above the
 // barge-in threshold, so the result also says the residual echo never did.
+// A second case is the barge-in: the person speaks again while the robot is still answering; the
+// echo canceller lets those words through, the agent stops the robot (robot_speech interrupted)
+// and answers them.
 //
 // The mesh is started as `nadine up --config FILE --only ...` from the built executables
 // (NADINE_BIN_DIR) on this test's private domain: every service but sensor-gateway first; once
@@ -102,19 +105,25 @@ struct Recording {
   std::vector<std::pair<std::size_t, std::size_t>> speech;  // [first, last) frame of each sentence
 };
 
-Recording speak(const fs::path& dir) {
+// A sentence and the silence after it.
+struct Line {
+  std::string text;
+  double gap_after_s = kGapSeconds;
+};
+
+Recording speak(const fs::path& dir, const std::vector<Line>& lines) {
   Recording r;
   r.audio.format = {kRate, 1};
   auto silence = [&](double seconds) {
     r.audio.samples.insert(r.audio.samples.end(), static_cast<std::size_t>(seconds * kRate), 0);
   };
   silence(kLeadInSeconds);
-  for (std::size_t i = 0; i < kSentences.size(); ++i) {
-    const auto sentence = flite(kSentences[i], dir, static_cast<int>(i));
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const auto sentence = flite(lines[i].text, dir, static_cast<int>(i));
     const std::size_t first = r.audio.samples.size();
     r.audio.samples.insert(r.audio.samples.end(), sentence.samples.begin(), sentence.samples.end());
     r.speech.emplace_back(first, r.audio.samples.size());
-    silence(kGapSeconds);
+    silence(lines[i].gap_after_s);
   }
   return r;
 }
@@ -174,6 +183,7 @@ struct Observed {
   std::map<std::string, std::pair<std::int64_t, std::int64_t>>
       spoken;           // response_id -> first started, last finished
   int echo_chunks = 0;  // microphone chunks outside the person's sentences that carry sound
+  std::map<std::string, std::int64_t> interrupted_at;  // response_id -> stamp of "interrupted"
 };
 
 template <typename Predicate>
@@ -184,17 +194,36 @@ bool wait_until(Observed& o, Clock::time_point deadline, Predicate done) {
 
 }  // namespace
 
-TEST_CASE("nadine up with a WAV microphone answers each spoken sentence once and never its own voice",
-          "[system]") {
-  if (!have_tools()) {
-    WARN("skipped: flite, sox or pocketsphinx-en-us is not installed");
-    return;
-  }
+namespace {
+
+// What one run of the mesh with `lines` as the microphone's person showed.
+struct MeshRun {
+  fs::path dir;
+  Recording recording;
+  bool played = false;
+  std::vector<nadine::Utterance> finals;
+  std::vector<nadine::RobotResponse> answered;  // the last segment of each response
+  std::map<std::string, std::pair<std::int64_t, std::int64_t>> spoken;  // response_id -> first started, last finished
+  std::map<std::string, std::int64_t> interrupted_at;
+  std::int64_t first_chunk_stamp = 0;
+  int echo_chunks = 0, interrupted = 0;
+  bool aec_on = false;
+  long aec_far_frames = -1;
+  int mic_code = -1, mesh_code = -1;
+  std::string transcript, mic_log;
+  // Monotonic ns of sample `index` of the recording, as sensor-gateway stamped it.
+  double stamp_of(std::size_t index) const { return static_cast<double>(first_chunk_stamp) + index * 1e9 / kRate; }
+};
+
+// `nadine up` with every service but sensor-gateway, then sensor-gateway playing `lines` (with the
+// simulated room echo), until the file has played and the robot's last answer is over.
+MeshRun run_mesh(const std::string& name, const std::vector<Line>& lines) {
+  MeshRun out;
   const auto t0 = Clock::now();
-  const fs::path dir = fs::temp_directory_path() / ("nadine-wav-up-" + std::to_string(::getpid()));
+  const fs::path dir = fs::temp_directory_path() / ("nadine-wav-up-" + name + "-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir / "data");
-  const Recording recording = speak(dir);
+  const Recording recording = speak(dir, lines);
   const fs::path wav = dir / "person.wav";
   REQUIRE(nadine::audio::write_wav_file(wav, recording.audio).ok());
   const std::int64_t total_chunks = static_cast<std::int64_t>(
@@ -245,7 +274,10 @@ TEST_CASE("nadine up with a WAV microphone answers each spoken sentence once and
         if (state == "viseme") return;
         std::lock_guard lock(seen.mutex);
         seen.speech_states.push_back(state + " " + s.response_id());
-        if (state == "interrupted") ++seen.interrupted;
+        if (state == "interrupted") {
+          ++seen.interrupted;
+          seen.interrupted_at[s.response_id()] = s.stamp();
+        }
         auto& [started, finished] = seen.spoken[s.response_id()];
         if (state == "started" && started == 0) started = s.stamp();
         if (state == "finished") finished = std::max(finished, s.stamp());
@@ -267,7 +299,9 @@ TEST_CASE("nadine up with a WAV microphone answers each spoken sentence once and
         for (auto s : c.samples()) peak = std::max(peak, std::abs(static_cast<int>(s)));
         std::lock_guard lock(seen.mutex);
         if (!in_speech && peak > 300) ++seen.echo_chunks;
-        if (c.seq() == 0) seen.first_chunk_stamp = c.stamp();
+        // The file's first sample, from any chunk (this reader may have matched after seq 0).
+        if (seen.first_chunk_stamp == 0)
+          seen.first_chunk_stamp = c.stamp() - static_cast<std::int64_t>(c.seq()) * 20'000'000;
         seen.last_seq = std::max<std::int64_t>(seen.last_seq, c.seq());
         seen.changed.notify_all();
       });
@@ -306,7 +340,7 @@ TEST_CASE("nadine up with a WAV microphone answers each spoken sentence once and
   const auto t_played = Clock::now();
   // An answer to the robot's own last words would come within ~1 s of their end, seconds before
   // the file ends; this short extra watch only catches a straggler.
-  wait_until(seen, Clock::now() + 2s, [&] { return seen.last_segments.size() > kSentences.size(); });
+  wait_until(seen, Clock::now() + 2s, [&] { return seen.last_segments.size() > lines.size(); });
 
   std::vector<nadine::Utterance> finals;
   std::vector<nadine::RobotResponse> answered;
@@ -326,19 +360,25 @@ TEST_CASE("nadine up with a WAV microphone answers each spoken sentence once and
       transcript += "response " + r.response_id() + " to " + r.utterance_id() + ": \"" +
                     seen.response_text[r.response_id()] + "\"\n";
     for (const auto& s : seen.speech_states) transcript += "robot_speech " + s + "\n";
+    out.spoken = seen.spoken;
+    out.interrupted_at = seen.interrupted_at;
+    out.first_chunk_stamp = seen.first_chunk_stamp;
     // How long each answer was heard, and how much silence was left before the person spoke
     // again (the gap must hold the answer, or the robot talks over the next sentence).
     for (std::size_t i = 0; i < answered.size() && i < recording.speech.size(); ++i) {
-      const auto& [started, finished] = seen.spoken[answered[i].response_id()];
+      const auto& [started, last_finished] = seen.spoken[answered[i].response_id()];
+      // An interrupted answer ends where it was cut.
+      const auto cut = seen.interrupted_at.find(answered[i].response_id());
+      const std::int64_t finished = cut != seen.interrupted_at.end() ? cut->second : last_finished;
       const double next =
           i + 1 < recording.speech.size() ? recording.speech[i + 1].first : recording.audio.frames();
       const double end_of_sentence = seen.first_chunk_stamp + recording.speech[i].second * 1e9 / kRate;
       const double next_sentence = seen.first_chunk_stamp + next * 1e9 / kRate;
       char line[200];
       std::snprintf(line, sizeof(line),
-                    "answer %zu: starts %.2f s after the sentence, lasts %.2f s, %.2f s of silence left\n",
+                    "answer %zu: starts %.2f s after the sentence, lasts %.2f s%s, %.2f s of silence left\n",
                     i + 1, (started - end_of_sentence) / 1e9, (finished - started) / 1e9,
-                    (next_sentence - finished) / 1e9);
+                    cut != seen.interrupted_at.end() ? " (interrupted)" : "", (next_sentence - finished) / 1e9);
       transcript += line;
     }
   }
@@ -365,9 +405,38 @@ TEST_CASE("nadine up with a WAV microphone answers each spoken sentence once and
                                      << partial_turns << "\n"
                                      << (aec_on ? aec_line : std::string("echo cancellation off")) << "\n"
                                      << transcript);
-  INFO(transcript);
-  INFO(mic_log);
-  REQUIRE(played);
+  out.dir = dir;
+  out.recording = recording;
+  out.played = played;
+  out.finals = finals;
+  out.answered = answered;
+  out.echo_chunks = echo_chunks;
+  out.interrupted = interrupted;
+  out.aec_on = aec_on;
+  out.aec_far_frames = aec_far_frames;
+  out.mic_code = mic_code;
+  out.mesh_code = mesh_code;
+  out.transcript = transcript;
+  out.mic_log = mic_log;
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("nadine up with a WAV microphone answers each spoken sentence once and never its own voice",
+          "[system]") {
+  if (!have_tools()) {
+    WARN("skipped: flite, sox or pocketsphinx-en-us is not installed");
+    return;
+  }
+  std::vector<Line> lines;
+  for (const auto& sentence : kSentences) lines.push_back({sentence, kGapSeconds});
+  const MeshRun run = run_mesh("answers", lines);
+  const auto& finals = run.finals;
+  const auto& answered = run.answered;
+  INFO(run.transcript);
+  INFO(run.mic_log);
+  REQUIRE(run.played);
 
   // Each sentence became exactly one utterance, in order, word for word.
   REQUIRE(finals.size() == kSentences.size());
@@ -378,14 +447,62 @@ TEST_CASE("nadine up with a WAV microphone answers each spoken sentence once and
   REQUIRE(answered.size() == kSentences.size());
   for (std::size_t i = 0; i < kSentences.size(); ++i)
     CHECK(answered[i].utterance_id() == finals[i].utterance_id());
-  CHECK(interrupted == 0);
+  CHECK(run.interrupted == 0);
   // The microphone did hear the robot (at least half a second of each answer), so the above means something.
-  CHECK(echo_chunks >= 25 * static_cast<int>(kSentences.size()));
+  CHECK(run.echo_chunks >= 25 * static_cast<int>(kSentences.size()));
   // With the canceller on, the robot's voice reached it (20 ms chunks = 2 frames each, at least
   // half a second of each answer): the no-self-utterance result above held with it cleaning the
   // microphone and the barge-in threshold, not the plain gate, deciding during the answers.
-  if (aec_on) CHECK(aec_far_frames >= 50 * static_cast<long>(kSentences.size()));
-  CHECK(mic_code == 0);
-  CHECK(mesh_code == 0);
-  fs::remove_all(dir);
+  if (run.aec_on) CHECK(run.aec_far_frames >= 50 * static_cast<long>(kSentences.size()));
+  CHECK(run.mic_code == 0);
+  CHECK(run.mesh_code == 0);
+  fs::remove_all(run.dir);
+}
+
+TEST_CASE("nadine up with a WAV microphone: the person talks over the robot's answer and is heard",
+          "[system]") {
+  if (!have_tools()) {
+    WARN("skipped: flite, sox or pocketsphinx-en-us is not installed");
+    return;
+  }
+  // "Are you a robot" gets the reflex brain's longest answer (about 7 s). The person speaks again 3.5 s
+  // after their question ends: about 2.5 s into the answer, after the echo canceller converged
+  // (about 1 s of the robot's voice), while the robot still has seconds to say.
+  const MeshRun run = run_mesh("barge-in", {{"Are you a robot", 3.5}, {"Thank you very much", kGapSeconds}});
+  INFO(run.transcript);
+  INFO(run.mic_log);
+  REQUIRE(run.played);
+  if (!run.aec_on) {
+    WARN("skipped: asr-bridge was built without webrtc-audio-processing (no echo cancellation)");
+    return;
+  }
+  // Two utterances: the question, and the words said over the answer; the robot's own voice
+  // became none.
+  REQUIRE(run.finals.size() == 2);
+  // (What pocketsphinx makes of the question decides which answer, and every one that can come is
+  // longer than 3.5 s; the check is that it was being spoken when the person spoke again.)
+  CHECK_FALSE(normalised(run.finals[1].text()).empty());
+  // The second began while the first answer was being spoken, and that answer was cut short.
+  REQUIRE(!run.answered.empty());
+  const std::string first_answer = run.answered[0].response_id();
+  CHECK(run.answered[0].utterance_id() == run.finals[0].utterance_id());
+  REQUIRE(run.spoken.count(first_answer));
+  const auto started = run.spoken.at(first_answer).first;
+  CHECK(started > 0);
+  CHECK(run.finals[1].start() > started);
+  REQUIRE(run.interrupted_at.count(first_answer));
+  CHECK(run.interrupted_at.at(first_answer) > run.finals[1].start());
+  const double spoke_at = run.stamp_of(run.recording.speech[1].first);
+  WARN("barge-in: the person spoke " << (spoke_at - started) / 1e9 << " s into the answer; the turn opened "
+                                     << (run.finals[1].start() - spoke_at) / 1e9 << " s later (pre-roll included), the robot stopped "
+                                     << (run.interrupted_at.at(first_answer) - spoke_at) / 1e9 << " s after the person began and "
+                                     << (run.interrupted_at.at(first_answer) - run.stamp_of(run.recording.speech[1].second)) / 1e9
+                                     << " s after they ended; heard \"" << run.finals[1].text() << "\"");
+  // The words said over the robot were answered.
+  bool second_answered = false;
+  for (const auto& r : run.answered) second_answered |= r.utterance_id() == run.finals[1].utterance_id();
+  CHECK(second_answered);
+  CHECK(run.mic_code == 0);
+  CHECK(run.mesh_code == 0);
+  fs::remove_all(run.dir);
 }

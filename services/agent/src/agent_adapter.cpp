@@ -33,10 +33,13 @@ AgentAdapter::AgentAdapter(std::shared_ptr<ndds::Participant> participant, const
               manager_->on_affect(a);
             }).value();
   voice_ = ndds::Subscriber<nadine::VoiceActivity>::create(participant, ndds::topics::kVoiceActivity, [this](const nadine::VoiceActivity& v) {
-             if (v.speaking() && state_.load() == AgentState::kSpeaking) barge_in("the user speaks over the robot");
+             if (!v.speaking() || state_.load() != AgentState::kSpeaking) return;
+             barge_in("the user speaks over the robot");        // an answer still being generated
+             if (manager_->on_user_speaks_over()) log::info("barge-in: the user speaks over the robot's answer");
            }).value();
   speech_ = ndds::Subscriber<nadine::RobotSpeech>::create(participant, ndds::topics::kRobotSpeech, [this](const nadine::RobotSpeech& s) {
-              if (s.state() == "finished" || s.state() == "interrupted") manager_->on_speech_finished(s.response_id());
+              if (s.state() == "finished" || s.state() == "interrupted")
+                manager_->on_speech_finished(s.response_id(), s.state() == "interrupted", s.text());
             }).value();
   memory_events_ = ndds::Subscriber<nadine::MemoryEvent>::create(participant, ndds::topics::kMemoryEvent, [this](const nadine::MemoryEvent& e) {
                      if (e.kind() != "forget") return;

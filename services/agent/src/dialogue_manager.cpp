@@ -86,6 +86,7 @@ struct DialogueManager::TurnContext {
   std::string session_id;
   std::uint32_t next_segment = 0;
   std::string streamed;  // text already sent as segments
+  std::string last_spoken_text;  // the last non-empty segment: its "finished" ends the speaking
   std::vector<ToolUse> tool_uses;
   Timings timings;
   std::string retrieved_json;
@@ -269,6 +270,7 @@ void DialogueManager::emit_segment(TurnContext& turn, const std::string& raw, bo
     s.retrieved_json = turn.retrieved_json;
   }
   if (!last) turn.streamed += raw + " ";
+  if (!text.empty()) turn.last_spoken_text = text;
   sink_.on_segment(s);
 }
 
@@ -290,17 +292,35 @@ void DialogueManager::publish_reply(TurnContext& turn, const FinalAnswer& answer
   emit_segment(turn, sentences.back(), true, &answer);
   std::lock_guard lock(mutex_);
   speaking_response_ = turn.response_id;
+  speaking_last_text_ = turn.last_spoken_text;
 }
 
-void DialogueManager::on_speech_finished(const std::string& response_id) {
+void DialogueManager::on_speech_finished(const std::string& response_id, bool interrupted, const std::string& text) {
   std::string user;
   {
     std::lock_guard lock(mutex_);
     if (response_id != speaking_response_) return;
+    // animation-engine says "finished" after each segment: the robot is still speaking until the
+    // last one (or an interruption) is over.
+    if (!interrupted && text != speaking_last_text_) return;
     speaking_response_.clear();
     user = sessions_.active_user();
   }
   set_status(AgentState::kIdle, user, "");
+}
+
+bool DialogueManager::on_user_speaks_over() {
+  std::string user;
+  {
+    std::lock_guard lock(mutex_);
+    if (speaking_response_.empty()) return false;
+    // Its "interrupted" then finds no response speaking and leaves the status at listening.
+    speaking_response_.clear();
+    counters_.barge_ins++;
+    user = sessions_.active_user();
+  }
+  set_status(AgentState::kListening, user, "");
+  return true;
 }
 
 void DialogueManager::handle_utterance(const UtteranceIn& utterance, const CancelToken& cancel) {

@@ -225,6 +225,41 @@ TEST_CASE("barge-in cancels the stream and keeps what was said in the history") 
   CHECK(rig.sink.states.back() == AgentState::kListening);
 }
 
+TEST_CASE("the user speaking over a complete answer is a barge-in: status listening, speech cut") {
+  Rig rig;
+  rig.llm.replies.push_back({{answer_json("I am Nadine. This answer takes a while to say.")}});
+  rig.say("u-1", "Who are you?");
+  REQUIRE(rig.sink.segments.size() == 2);
+  REQUIRE(rig.sink.states.back() == AgentState::kSpeaking);
+  const std::string spoken = rig.sink.segments.back().response_id;
+  // The first sentence has been said: the robot is still speaking the second.
+  rig.agent->on_speech_finished(spoken, false, "I am Nadine.");
+  REQUIRE(rig.sink.states.back() == AgentState::kSpeaking);
+  // Voice activity while the answer is being spoken (its text was complete, nothing is in flight).
+  CHECK(rig.agent->on_user_speaks_over());
+  CHECK(rig.sink.states.back() == AgentState::kListening);
+  CHECK(rig.agent->counters().barge_ins == 1);
+  // animation-engine's "interrupted" for that answer leaves the robot listening, not idle.
+  rig.agent->on_speech_finished(spoken, true, "");
+  CHECK(rig.sink.states.back() == AgentState::kListening);
+  // Speech after the robot stopped is no barge-in.
+  CHECK_FALSE(rig.agent->on_user_speaks_over());
+  CHECK(rig.agent->counters().barge_ins == 1);
+}
+
+TEST_CASE("the robot is speaking until the last segment's finished") {
+  Rig rig;
+  rig.llm.replies.push_back({{answer_json("One. Two. Three.")}});
+  rig.say("u-1", "Count to three");
+  REQUIRE(rig.sink.segments.size() == 3);
+  const std::string id = rig.sink.segments.back().response_id;
+  rig.agent->on_speech_finished(id, false, "One.");
+  rig.agent->on_speech_finished(id, false, "Two.");
+  CHECK(rig.sink.states.back() == AgentState::kSpeaking);
+  rig.agent->on_speech_finished(id, false, "Three.");
+  CHECK(rig.sink.states.back() == AgentState::kIdle);
+}
+
 TEST_CASE("the first sentence goes out before the stream ends") {
   Rig rig;
   rig.llm.replies.push_back({{"{\"response\": \"Hello Mei. ", "It is lovely to see you again. ", "How are you?\", ",

@@ -55,8 +55,14 @@ class DialogueManager {
   // Answers one final utterance. Blocking; the adapter runs it on its worker thread. `cancel` is
   // set by barge-in: the LLM stream stops, and what was said stays in the history.
   void handle_utterance(const UtteranceIn& utterance, const CancelToken& cancel);
-  // The robot finished speaking (speech/robot_speech finished or interrupted).
-  void on_speech_finished(const std::string& response_id);
+  // speech/robot_speech `finished` of one segment (`text`), or `interrupted`: the robot is done
+  // speaking at the last segment's finished or at an interruption.
+  void on_speech_finished(const std::string& response_id, bool interrupted, const std::string& text);
+  // The user started speaking while the robot speaks an answer whose text is already complete
+  // (perception/voice_activity): status `listening`, which makes animation-engine cut the speech.
+  // (An answer still being generated is cancelled through handle_utterance's token instead.)
+  // Returns whether it was a barge-in (the robot was speaking).
+  bool on_user_speaks_over();
 
   // For tests and the dashboard.
   std::vector<ChatMessage> last_prompt() const;
@@ -92,6 +98,7 @@ class DialogueManager {
   std::vector<ToolDefinition> tools_cache_;
   Nanos tools_fetched_ = -1;
   std::string speaking_response_;
+  std::string speaking_last_text_;
   long id_counter_ = 0;
   // Spotlighting boundaries must be unpredictable to whoever writes the tool output.
   std::mt19937_64 boundary_rng_{std::random_device{}()};
