@@ -5,6 +5,8 @@
 # `check_memory: TEXT` (with `user:`, optional `absent: true`) asks the memory store
 # (nadine-memory list) whether the user's long-term memory holds TEXT.
 # `arrive`/`leave` take a user label (at most 11 characters); `say` speaks as whoever arrived last.
+# `over_robot_after_s: S` on a `say`: through the senses the line is said S seconds after the robot
+# began its previous answer, over it (a barge-in: the robot must stop); typed, it comes after.
 # `people:` says how each visitor reaches the robot's senses (without --text): a face from Debian's
 # sample images shown to the camera (crop [x, y, width, height], then scale), and the flite voice
 # that speaks their lines into the microphone. Vision gives them their user ids; the labels below
@@ -28,6 +30,13 @@ steps:
   - say: "Hello! My name is Sarah and I grow tomatoes in my garden."
     expect: {contains: ["Sarah"]}
   - say: "I also love hiking in the mountains."
+    expect: {response: true}
+  - say: "Are you a robot?"
+    note: "A long answer. Sarah does not wait for the end of it."
+    expect: {response: true}
+  - say: "Thank you very much."
+    over_robot_after_s: 2.5   # through the senses: said 2.5 s into the robot's answer (typed: after it)
+    note: "Sarah talks over the robot: the echo canceller lets her voice through, and the robot stops to listen."
     expect: {response: true}
   - say: "When is the gallery of the lab open?"
     note: "A question the knowledge base answers (configs/knowledge/nadine_lab_faq.md)."

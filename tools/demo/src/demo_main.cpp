@@ -578,6 +578,7 @@ int run(const Options& opt) {
   int failed = 0, index = 0;
   std::size_t next_victim = 0;
   std::map<std::string, std::vector<std::string>> said;  // user id → what they said, for the memory check
+  std::optional<Reply> talked_over;  // the answer a barge-in step speaks over
   std::map<std::string, std::string> vision_id;          // scenario label → the user id vision gave
   auto id_of = [&](const std::string& label) {
     const auto it = vision_id.find(label);
@@ -693,6 +694,23 @@ int run(const Options& opt) {
                       u->confidence(), u->user_id().to_string().empty() ? "nobody" : u->user_id().c_str(),
                       static_cast<double>(nadine::SystemClock::instance().now() - u->end()) / 1e6);
           said[user].back() = u->text();  // memory keeps what was heard
+          if (step.over_robot_after_s >= 0 && talked_over) {
+            // Said over the robot's answer: asr-bridge heard it through the echo canceller, and
+            // the robot broke off (speech/robot_speech interrupted).
+            const auto cut = speech->wait_for([&](const nadine::RobotSpeech& e) {
+              if (e.response_id() != talked_over->response_id) return false;
+              return e.state() == "interrupted" || (e.state() == "finished" && e.text() == talked_over->last_spoken);
+            }, 10s);
+            const bool interrupted = cut && cut->state() == "interrupted";
+            if (interrupted) {
+              std::printf("   \033[2m[the robot stopped %.0f ms after %s began talking over it]\033[0m\n",
+                          static_cast<double>(cut->stamp() - microphone->last_line_started()) / 1e6, step.person.c_str());
+            } else {
+              std::printf("   \033[31m✗ step %d: the robot did not stop when %s talked over it\033[0m\n", index, step.person.c_str());
+              ++failed;
+            }
+            talked_over.reset();
+          }
           reply = collect_reply(*responses, u->user_id().to_string(), u->utterance_id(), heard_at, timeout);
         } else {
           const nadine::Utterance u = utterance(user, step.text);
@@ -776,9 +794,21 @@ int run(const Options& opt) {
       ++failed;
     }
     std::fflush(stdout);
-    // A visitor waits for the robot to finish speaking: asr-bridge does not listen while the
-    // robot talks (it would hear itself), so a line spoken over it would be lost.
-    if (senses && !reply.last_spoken.empty()) {
+    // A visitor waits for the robot to finish speaking, as people do, unless the next line is said
+    // over the answer (a barge-in step): then it comes that long after the robot began.
+    const std::size_t next_step = static_cast<std::size_t>(index);  // index is 1-based: the next one
+    const bool next_talks_over = senses && next_step < scenario->steps.size() &&
+                                 scenario->steps[next_step].kind == StepKind::kSay &&
+                                 scenario->steps[next_step].over_robot_after_s >= 0;
+    if (next_talks_over && !reply.response_id.empty()) {
+      talked_over = reply;
+      const auto began = speech->wait_for([&](const nadine::RobotSpeech& e) {
+        return e.response_id() == reply.response_id && e.state() == "started";
+      }, 30s);
+      if (!began) std::printf("   \033[33m(the robot did not begin speaking within 30 s)\033[0m\n");
+      std::this_thread::sleep_for(std::chrono::milliseconds(
+          static_cast<long>(scenario->steps[next_step].over_robot_after_s * 1000)));
+    } else if (senses && !reply.last_spoken.empty()) {
       if (!wait_speech_done(*speech, reply, 60s)) std::printf("   \033[33m(the robot did not finish speaking within 60 s)\033[0m\n");
       // The visitor's turn-taking pause. It must outlast asr-bridge's self_voice.tail_ms (300 ms),
       // during which the microphone is still taken for the robot's own voice.

@@ -116,6 +116,12 @@ Result<Scenario> load_scenario(const std::string& path) {
       step.person = person_of.count(step.user) ? person_of[step.user] : step.user;
       if (node["absent"]) step.absent = node["absent"].as<bool>();
       if (node["note"]) step.note = node["note"].as<std::string>();
+      if (node["over_robot_after_s"]) {
+        if (step.kind != StepKind::kSay) return make_error(ErrorCode::kMalformed, where + "over_robot_after_s belongs to a say step");
+        step.over_robot_after_s = node["over_robot_after_s"].as<double>();
+        if (step.over_robot_after_s < 0 || step.over_robot_after_s > 30)
+          return make_error(ErrorCode::kInvalidArgument, where + "over_robot_after_s must be within 0..30 s");
+      }
       if (const YAML::Node e = node["expect"]) {
         step.expect.contains = strings(e["contains"]);
         step.expect.contains_any = strings(e["contains_any"]);

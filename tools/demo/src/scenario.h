@@ -30,6 +30,9 @@ struct Step {
   std::string text;         // kSay: what the person says; kCheckMemory: text that must be stored
   std::string note;         // printed before the step
   bool absent = false;      // kCheckMemory: the text must NOT be in this user's memory
+  // kSay through the senses: spoken this long after the robot began its previous answer, over it
+  // (a barge-in: the robot must stop). Negative: after the robot finished, as people do.
+  double over_robot_after_s = -1;
   Expectation expect;
 };
 

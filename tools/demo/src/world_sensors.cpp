@@ -145,8 +145,22 @@ void WorldCamera::run(double fps) {
 
 // -------------------------------------------------------------------------------- microphone
 
-Result<std::unique_ptr<WorldMicrophone>> WorldMicrophone::create(std::shared_ptr<dds::Participant> participant) {
+Result<std::unique_ptr<WorldMicrophone>> WorldMicrophone::create(std::shared_ptr<dds::Participant> participant,
+                                                                  double echo_gain) {
   std::unique_ptr<WorldMicrophone> self(new WorldMicrophone());
+  if (echo_gain > 0) {
+    audio::SpeakerEchoConfig echo;
+    echo.enabled = true;
+    echo.gain = echo_gain;
+    self->echo_ = std::make_unique<audio::SpeakerEcho>(echo);
+    auto voice = dds::Subscriber<nadine::AudioChunk>::create(
+        participant, dds::topics::kAudioOut, [raw = self.get()](const nadine::AudioChunk& c) {
+          std::lock_guard lock(raw->mutex_);
+          raw->echo_->add_playback(c.stamp(), c.sample_rate(), c.channels(), c.samples());
+        });
+    if (!voice) return voice.error();
+    self->robot_voice_ = std::move(voice).value();
+  }
   auto chunks = dds::Publisher<nadine::AudioChunk>::create(std::move(participant), dds::topics::kAudioChunk);
   if (!chunks) return chunks.error();
   self->chunks_ = std::move(chunks).value();
@@ -158,6 +172,12 @@ WorldMicrophone::~WorldMicrophone() {
   stop_ = true;
   drained_.notify_all();
   if (thread_.joinable()) thread_.join();
+  robot_voice_.reset();  // its callback uses echo_ and mutex_
+}
+
+std::int64_t WorldMicrophone::last_line_started() const {
+  std::lock_guard lock(mutex_);
+  return line_started_;
 }
 
 Result<double> WorldMicrophone::say(const std::string& text, const std::string& voice, const std::string& work_dir) {
@@ -190,6 +210,8 @@ Result<double> WorldMicrophone::say(const std::string& text, const std::string& 
     line.push_back(static_cast<std::int16_t>(std::clamp(voice_sample + room(rng), -32768.0, 32767.0)));
   }
   std::lock_guard lock(mutex_);
+  line_lead_left_ = pending_.size() + lead;
+  line_started_ = 0;
   pending_.insert(pending_.end(), line.begin(), line.end());
   return static_cast<double>(speech.size()) / kSampleRate;
 }
@@ -209,22 +231,36 @@ void WorldMicrophone::run() {
   chunk.channels(1);
   std::vector<std::int16_t> samples(kChunk);
   auto next = SteadyClock::now();
+  audio::AudioChunk room_chunk;  // the same chunk, for the room's echo
+  room_chunk.mic_id = 0;
+  room_chunk.sample_rate = kSampleRate;
+  room_chunk.channels = 1;
   for (std::uint32_t seq = 0; !stop_; ++seq) {
     bool now_quiet = false;
+    const std::int64_t stamp = SystemClock::instance().now();
     {
       std::lock_guard lock(mutex_);
       for (int i = 0; i < kChunk; ++i) {
         if (!pending_.empty()) {  // a line, its room noise already in it
           samples[i] = pending_.front();
           pending_.pop_front();
+          if (line_lead_left_ > 0 && --line_lead_left_ == 0)
+            line_started_ = stamp + static_cast<std::int64_t>(i + 1) * 1'000'000'000 / kSampleRate;
         } else {
           samples[i] = static_cast<std::int16_t>(std::clamp(room(rng), -32768.0, 32767.0));
         }
       }
       now_quiet = pending_.empty();
+      if (echo_) {
+        room_chunk.seq = seq;
+        room_chunk.stamp = stamp;
+        room_chunk.samples = samples;
+        echo_->mix_into(room_chunk);
+        samples = room_chunk.samples;
+      }
     }
     chunk.seq(seq);
-    chunk.stamp(SystemClock::instance().now());
+    chunk.stamp(stamp);
     chunk.samples(samples);
     chunks_->write(chunk);
     if (now_quiet) drained_.notify_all();

@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "nadine/audio/speaker_echo.h"
 #include "nadine/common/result.h"
 #include "nadine/dds/endpoint.h"
 
@@ -52,26 +53,34 @@ class WorldCamera {
 };
 
 // Publishes 16 kHz mono 20 ms chunks continuously: a faint seeded noise floor, with speech mixed
-// in when `say` queues it.
+// in when `say` queues it, and the robot's own voice (speech/audio_out) as the room brings it back
+// to the microphone (`echo_gain`, 30 ms later; 0 = none), as sensor-gateway's simulated room does.
 class WorldMicrophone {
  public:
   static constexpr int kSampleRate = 16000;
-  static Result<std::unique_ptr<WorldMicrophone>> create(std::shared_ptr<dds::Participant> participant);
+  static Result<std::unique_ptr<WorldMicrophone>> create(std::shared_ptr<dds::Participant> participant,
+                                                         double echo_gain = 0.5);
   ~WorldMicrophone();
   // Renders `text` with flite's `voice` (slt, rms, awb, kal16, ...) into `work_dir` and queues it.
   // Returns the speech's duration in seconds.
   Result<double> say(const std::string& text, const std::string& voice, const std::string& work_dir);
   // Blocks until everything queued has gone out.
   void wait_until_quiet();
+  // Monotonic time at which the first sample of the last `say` went out (0 before it did).
+  std::int64_t last_line_started() const;
 
  private:
   WorldMicrophone() = default;
   void run();
 
   std::unique_ptr<dds::Publisher<nadine::AudioChunk>> chunks_;
-  std::mutex mutex_;
+  std::unique_ptr<audio::SpeakerEcho> echo_;
+  std::unique_ptr<dds::Subscriber<nadine::AudioChunk>> robot_voice_;
+  mutable std::mutex mutex_;
   std::condition_variable drained_;
   std::deque<std::int16_t> pending_;
+  std::size_t line_lead_left_ = 0;   // samples of the queued line before its speech begins
+  std::int64_t line_started_ = 0;
   int rendered_ = 0;
   std::atomic<bool> stop_{false};
   std::thread thread_;
