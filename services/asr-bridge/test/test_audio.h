@@ -15,10 +15,20 @@
 
 namespace nadine::asr::test {
 
+// This process's scratch folder, removed when the process exits (ctest runs every case as a
+// process of its own, so a folder per pid would otherwise pile up in /tmp).
 inline std::filesystem::path scratch_dir() {
-  auto dir = std::filesystem::temp_directory_path() / ("nadine_asr_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
+  struct Scratch {
+    std::filesystem::path dir =
+        std::filesystem::temp_directory_path() / ("nadine_asr_test_" + std::to_string(::getpid()));
+    ~Scratch() {
+      std::error_code ignored;
+      std::filesystem::remove_all(dir, ignored);
+    }
+  };
+  static const Scratch scratch;
+  std::filesystem::create_directories(scratch.dir);
+  return scratch.dir;
 }
 
 inline bool have_flite() { return std::system("command -v flite >/dev/null 2>&1 && command -v sox >/dev/null 2>&1") == 0; }
