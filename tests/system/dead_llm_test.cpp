@@ -20,4 +20,5 @@ TEST_CASE("a dead LLM port is answered by reflex with a warning") {
   text << log.rdbuf();
   INFO(text.str().substr(0, 4000));
   CHECK(text.str().find("answering from the reflex backend") != std::string::npos);
+  std::filesystem::remove_all(data);
 }

@@ -16,4 +16,5 @@ TEST_CASE("the second session recalls the first across a restart of every servic
   const DemoRun second = run_demo({"--scenario", scenario("session2.yaml"), "--data-dir", data});
   INFO(second.output);
   REQUIRE(second.exit_code == 0);
+  std::filesystem::remove_all(data);
 }
