@@ -165,7 +165,17 @@ void EchoCanceller::process(float* samples, std::size_t count, Nanos stamp) {
       ++stats_.errors;
       continue;  // the frame passes unchanged
     }
+    if (!last_far_active_ && ++far_silent_run_ == kPauseFrames) {
+      // The robot paused: its next answer must prove the cancellation again before barge-in is
+      // trusted (after a pause the first second of the robot's voice was cancelled poorly, and its
+      // residue once opened a turn).
+      converged_ = false;
+      burst_active_frames_ = 0;
+      recent_in_ = recent_out_ = 0;
+    }
     if (last_far_active_) {
+      far_silent_run_ = 0;
+      ++burst_active_frames_;
       ++stats_.active_frames;
       const double e_in = energy(before, kFrame), e_out = energy(near, kFrame);
       stats_.active_in_energy += e_in;
@@ -173,7 +183,7 @@ void EchoCanceller::process(float* samples, std::size_t count, Nanos stamp) {
       constexpr double kSmoothing = 0.01;  // 100 frames: about 1 s of the robot's voice
       recent_in_ += kSmoothing * (e_in - recent_in_);
       recent_out_ += kSmoothing * (e_out - recent_out_);
-      if (!converged_ && stats_.active_frames >= 100 &&
+      if (!converged_ && burst_active_frames_ >= 100 &&
           10.0 * std::log10((recent_in_ + 1.0) / (recent_out_ + 1.0)) >= config_.min_erle_db)
         converged_ = true;
     }

@@ -147,6 +147,51 @@ audio::AudioChunk far_chunk(Nanos stamp, std::uint32_t rate, std::uint16_t chann
 
 }  // namespace
 
+TEST_CASE("echo canceller: after the robot paused, its next answer must converge again", "[aec]") {
+  if (!echo_cancellation_available()) {
+    WARN("skipped: built without webrtc-audio-processing");
+    return;
+  }
+  if (!have_flite()) {
+    WARN("skipped: flite or sox is not installed");
+    return;
+  }
+  // The robot's line twice on one canceller, 3 s of room between them (the scene's tail).
+  const Scene sc = make_scene(speech(kRobotLine, "rms"), nullptr, 0);
+  const auto far = far_chunks(sc);
+  auto made = EchoCanceller::create(EchoCancelConfig{});
+  REQUIRE(made.ok());
+  EchoCanceller& aec = **made;
+  const std::size_t chunks = sc.mic.size() / kChunk;
+  std::optional<double> first_at, second_at;
+  bool converged_before_pause_ended = false;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<float> mic(sc.mic.begin(), sc.mic.end());
+    std::size_t next_far = 0;
+    const Nanos offset = static_cast<Nanos>(pass) * static_cast<Nanos>(chunks) * millis(20);
+    for (std::size_t k = 0; k < chunks; ++k) {
+      feed_far_until(k, sc, far, next_far, [&](audio::AudioChunk c) {
+        c.stamp += offset;
+        aec.on_far_end(c);
+      });
+      aec.process(mic.data() + k * kChunk, kChunk, offset + static_cast<Nanos>(k) * millis(20));
+      const double t = (k + 1) * 0.02 - sc.robot_start;
+      auto& at = pass == 0 ? first_at : second_at;
+      if (aec.converged() && !at) at = t;
+      // Half a second into the pause the first answer's convergence still holds.
+      if (pass == 0 && t > sc.robot_end - sc.robot_start + 0.5 && t < sc.robot_end - sc.robot_start + 0.6)
+        converged_before_pause_ended = aec.converged();
+    }
+    // 3 s of silence after the line: barge-in is no longer trusted to the canceller.
+    CHECK_FALSE(aec.converged());
+  }
+  REQUIRE(first_at.has_value());
+  REQUIRE(second_at.has_value());
+  CHECK(converged_before_pause_ended);
+  // Again only after at least a second of the robot's voice.
+  CHECK(*second_at >= 1.0);
+}
+
 TEST_CASE("echo canceller: far-end frames are fed by play time, silence when the robot is quiet", "[aec]") {
   if (!echo_cancellation_available()) {
     WARN("skipped: built without webrtc-audio-processing");

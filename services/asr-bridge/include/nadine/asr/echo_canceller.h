@@ -90,9 +90,11 @@ class EchoCanceller {
   Stats stats();
   std::size_t queued_far_frames() const { return far_.size() / kFrame; }
   // True once the echo return loss enhancement, smoothed over about 1 s of audible far end, has
-  // reached `min_erle_db` after at least 1 s of it; then it stays true (the room rarely changes,
-  // and WebRTC keeps adapting). Until then barge-in must not be trusted to the canceller: an
-  // unconverged filter leaves the echo almost whole.
+  // reached `min_erle_db` after at least 1 s of it, until the far end has been silent for 1 s:
+  // then the next stretch of the robot's voice must converge again. Until then barge-in must not
+  // be trusted to the canceller: an unconverged filter leaves the echo almost whole, and after a
+  // pause WebRTC's first second of the robot's voice was cancelled poorly (a false barge-in was
+  // seen at the start of a greeting that followed 10 s of silence).
   bool converged() const { return converged_; }
   // End of the play time of the last far-end chunk received (its stamp + duration); -1 before any.
   Nanos far_end_played_until() const { return far_seen_ ? far_next_stamp_ : -1; }
@@ -124,6 +126,9 @@ class EchoCanceller {
   bool far_seen_ = false;
   double recent_in_ = 0, recent_out_ = 0;  // smoothed energies of active frames (time constant 1 s)
   bool converged_ = false;
+  static constexpr std::uint64_t kPauseFrames = 100;  // 1 s of silent far end: converge again
+  std::uint64_t far_silent_run_ = 0;      // consecutive silent far-end frames
+  std::uint64_t burst_active_frames_ = 0; // audible far-end frames since the last pause
   bool last_far_active_ = false;
   Stats stats_;
 };
