@@ -11,17 +11,14 @@
 #include <string>
 #include <vector>
 
+#include "nadine_child.h"
+
 namespace nadine::system_test {
 
 struct DemoRun {
   int exit_code = -1;
   std::string output;
 };
-
-inline std::string bin_dir() {
-  const char* dir = std::getenv("NADINE_BIN_DIR");
-  return dir ? dir : std::string(NADINE_BINARY_DIR) + "/bin";
-}
 
 inline std::string domain() {
   const char* d = std::getenv("NADINE_DOMAIN");

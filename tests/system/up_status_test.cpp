@@ -4,18 +4,11 @@
 // test's private domain, and `nadine status`, a late-joining participant, must list each of the
 // eleven services alive, three times in a row. It failed on Fast DDS's default of 10 instances
 // (the heartbeat topic is keyed by service) and on its late first discovery (the 3 s announcement).
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <array>
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <condition_variable>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <string>
@@ -25,9 +18,12 @@
 #include "nadine/dds/endpoint.h"
 #include "nadine/dds/test_participants.h"
 #include "nadine/dds/topics.h"
+#include "nadine_child.h"
 
 namespace fs = std::filesystem;
 namespace ndds = nadine::dds;
+using nadine::system_test::bin_dir;
+using nadine::system_test::Child;
 using namespace std::chrono_literals;
 
 namespace {
@@ -36,51 +32,10 @@ const std::vector<std::string> kServices = {"llm-gateway",      "tool-hub",     
                                             "agent",            "animation-engine", "actuator-bridge", "sensor-gateway",
                                             "vision",           "asr-bridge",      "dashboard"};
 
-std::string bin_dir() {
-  const char* dir = std::getenv("NADINE_BIN_DIR");
-  return dir ? dir : std::string(NADINE_BINARY_DIR) + "/bin";
-}
-
 std::string joined(const std::vector<std::string>& names) {
   std::string out;
   for (const auto& n : names) out += (out.empty() ? "" : ",") + n;
   return out;
-}
-
-// `nadine ARGS...` as a child with its output in `log`; stop() sends SIGTERM and reaps it.
-struct Child {
-  pid_t pid = -1;
-  explicit Child(const std::vector<std::string>& args, const fs::path& log) {
-    pid = fork();
-    if (pid == 0) {
-      if (std::FILE* out = std::fopen(log.c_str(), "w")) {
-        dup2(fileno(out), STDOUT_FILENO);
-        dup2(fileno(out), STDERR_FILENO);
-      }
-      std::vector<char*> argv;
-      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-  }
-  int wait() {
-    int status = 0;
-    waitpid(pid, &status, 0);
-    pid = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  int stop() {
-    if (pid <= 0) return -1;
-    kill(pid, SIGTERM);
-    return wait();
-  }
-  ~Child() { stop(); }
-};
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
 }  // namespace
@@ -123,7 +78,7 @@ TEST_CASE("nadine status lists every service nadine up started", "[system]") {
       }
       return true;
     });
-    INFO(read_file(dir / "up.log"));
+    INFO(up.output());
     REQUIRE(all_active);
   }
 
@@ -131,7 +86,7 @@ TEST_CASE("nadine status lists every service nadine up started", "[system]") {
     const fs::path log = dir / ("status_" + std::to_string(run) + ".txt");
     Child status({bin_dir() + "/nadine", "status", "--config", config.string(), "--domain", domain}, log);
     const int rc = status.wait();
-    const std::string out = read_file(log);
+    const std::string out = status.output();
     INFO("nadine status, run " << run << ":\n" << out);
     CHECK(rc == 0);
     for (const auto& s : kServices) CHECK(out.find("\n" + s + " ") != std::string::npos);

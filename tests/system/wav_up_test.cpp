@@ -14,8 +14,6 @@
 // The mesh is started as `nadine up --config FILE --only ...` from the built executables
 // (NADINE_BIN_DIR) on this test's private domain: every service but sensor-gateway first; once
 // each one's heartbeat says active, a second `nadine up --only sensor-gateway` starts the file.
-#include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -28,6 +26,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -39,6 +38,7 @@
 #include "nadine/dds/endpoint.h"
 #include "nadine/dds/test_participants.h"
 #include "nadine/dds/topics.h"
+#include "nadine_child.h"
 
 namespace fs = std::filesystem;
 namespace ndds = nadine::dds;
@@ -64,11 +64,6 @@ constexpr std::uint32_t kTrailingMs = 1000;
 
 const std::vector<std::string> kMeshServices = {
     "llm-gateway", "tool-hub", "memory-store", "affect-engine", "agent", "animation-engine", "asr-bridge"};
-
-std::string bin_dir() {
-  const char* dir = std::getenv("NADINE_BIN_DIR");
-  return dir ? dir : std::string(NADINE_BINARY_DIR) + "/bin";
-}
 
 std::string normalised(const std::string& text) {
   std::string out;
@@ -128,43 +123,13 @@ Recording speak(const fs::path& dir, const std::vector<Line>& lines) {
   return r;
 }
 
-// `nadine up` as a child; its output (and its services') goes to `log`.
-struct Up {
-  pid_t pid = -1;
-  fs::path log;
-
-  Up(const fs::path& config, const std::string& only, fs::path log_file) : log(std::move(log_file)) {
-    const std::string nadine = bin_dir() + "/nadine";
-    const std::string domain = std::to_string(ndds::testing::test_domain());
-    pid = fork();
-    if (pid == 0) {
-      std::FILE* out = std::fopen(log.c_str(), "w");
-      if (out) {
-        dup2(fileno(out), STDOUT_FILENO);
-        dup2(fileno(out), STDERR_FILENO);
-      }
-      execl(nadine.c_str(), nadine.c_str(), "up", "--config", config.c_str(), "--domain", domain.c_str(),
-            "--only", only.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
-  }
-  // SIGTERM: nadine up stops its services (SIGTERM, SIGKILL after grace_ms) and exits 0.
-  int stop() {
-    if (pid <= 0) return -1;
-    kill(pid, SIGTERM);
-    int status = 0;
-    waitpid(pid, &status, 0);
-    pid = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  std::string output() const {
-    std::ifstream in(log);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-  }
-  ~Up() { stop(); }
-};
+// `nadine up --only ONLY` as a child on this test's domain; its output (and its services') goes to `log`.
+std::unique_ptr<nadine::system_test::Child> up(const fs::path& config, const std::string& only, const fs::path& log) {
+  return std::make_unique<nadine::system_test::Child>(
+      std::vector<std::string>{nadine::system_test::bin_dir() + "/nadine", "up", "--config", config.string(), "--domain",
+                               std::to_string(ndds::testing::test_domain()), "--only", only},
+      log);
+}
 
 // What the mesh says, gathered from DDS callbacks.
 struct Observed {
@@ -314,8 +279,8 @@ MeshRun run_mesh(const std::string& name, const std::vector<Line>& lines) {
 
   std::string only;
   for (const auto& s : kMeshServices) only += (only.empty() ? "" : ",") + s;
-  Up mesh(config, only, dir / "mesh.log");
-  REQUIRE(mesh.pid > 0);
+  auto mesh = up(config, only, dir / "mesh.log");
+  REQUIRE(mesh->started());
   // asr-bridge turns active after pocketsphinx loaded, the agent after its clients exist.
   const bool ready = wait_until(seen, Clock::now() + 60s, [&] {
     for (const auto& s : kMeshServices) {
@@ -326,12 +291,12 @@ MeshRun run_mesh(const std::string& name, const std::vector<Line>& lines) {
     }
     return true;
   });
-  INFO(mesh.output());
+  INFO(mesh->output());
   REQUIRE(ready);
   const auto t_ready = Clock::now();
 
-  Up microphone(config, "sensor-gateway", dir / "sensor-gateway.log");
-  REQUIRE(microphone.pid > 0);
+  auto microphone = up(config, "sensor-gateway", dir / "sensor-gateway.log");
+  REQUIRE(microphone->started());
   const double audio_seconds = static_cast<double>(total_chunks) * 0.02;
   const auto deadline =
       Clock::now() + std::chrono::milliseconds(static_cast<long>(audio_seconds * 1000)) + 30s;
@@ -382,13 +347,13 @@ MeshRun run_mesh(const std::string& name, const std::vector<Line>& lines) {
       transcript += line;
     }
   }
-  const int mic_code = microphone.stop();
-  const std::string mic_log = microphone.output();
-  const int mesh_code = mesh.stop();
+  const int mic_code = microphone->stop();
+  const std::string mic_log = microphone->output();
+  const int mesh_code = mesh->stop();
   const auto t_end = Clock::now();
   // asr-bridge's echo canceller (on by default when built with webrtc-audio-processing) says at
   // exit how much of the robot's voice (speech/audio_out) it was fed and how much echo it removed.
-  const std::string mesh_log = mesh.output();
+  const std::string mesh_log = mesh->output();
   const bool aec_on = mesh_log.find("echo cancellation on") != std::string::npos;
   long aec_far_frames = -1;
   std::string aec_line;
