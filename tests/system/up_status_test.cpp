@@ -2,8 +2,10 @@
 // default launch list but the actuator simulator (its pseudo-terminals live at fixed /tmp paths
 // that a concurrent test may hold; actuator-bridge runs without it and says so) is started on this
 // test's private domain, and `nadine status`, a late-joining participant, must list each of the
-// eleven services alive, three times in a row. It failed on Fast DDS's default of 10 instances
-// (the heartbeat topic is keyed by service) and on its late first discovery (the 3 s announcement).
+// eleven services alive, three times in a row. On Fast DDS's default of 10 instances (the
+// heartbeat topic is keyed by service) it fails: even this test's own reader never sees the 11th.
+// With a 3 s announcement period nadine status missed services in 2 runs of 10 by hand; this test
+// was not run that way.
 #include <catch2/catch.hpp>
 #include <chrono>
 #include <condition_variable>
