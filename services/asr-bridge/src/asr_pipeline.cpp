@@ -195,7 +195,8 @@ std::vector<AsrEvent> AsrPipeline::on_audio(const audio::AudioChunk& chunk) {
 }
 
 bool AsrPipeline::cancelling_now() const {
-  if (!echo_ || !far_seen_ || !echo_->converged()) return false;
+  // Converged implies the canceller has had a second of the robot's audio.
+  if (!echo_ || !echo_->converged()) return false;
   if (config_.echo_cancel.align == "stamps") {
     // The robot's audio plays around now (or is queued to play soon) on the microphone's clock.
     const Nanos until = echo_->far_end_played_until();
@@ -350,7 +351,6 @@ std::vector<AsrEvent> AsrPipeline::on_robot_speech(RobotSpeechState state) {
 void AsrPipeline::on_far_end(const audio::AudioChunk& chunk) {
   if (!echo_) return;
   ++stats_.far_end_chunks;
-  far_seen_ = true;
   far_seen_at_ = audio_now_;
   if (config_.echo_cancel.align == "stamps" && have_stream_ && !stats_.far_end_misaligned) {
     const Nanos off = chunk.stamp - audio_now_;

@@ -117,8 +117,7 @@ class AsrPipeline {
   std::unique_ptr<GccPhat> gcc_;
   std::unique_ptr<EchoCanceller> echo_;
   EnergyVad level_;                // noise floor of the cleaned signal, learnt outside the gate only
-  bool far_seen_ = false;          // far-end audio has arrived, last at far_seen_at_ (audio time)
-  Nanos far_seen_at_ = 0;
+  Nanos far_seen_at_ = 0;          // audio time at which far-end audio last arrived (align: arrival)
   Stats stats_;
 
   int mic_id_ = -1;                // -1 until the first chunk when not configured
