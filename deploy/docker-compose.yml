@@ -39,6 +39,8 @@ x-host-env: &host-env
   NADINE_DOMAIN: "0"
   NADINE_DATA_DIR: /var/lib/nadine
   NADINE_KEYSTORE: ${NADINE_KEYSTORE:-}
+  # The robot's hosts: DDS discovery announces to them by unicast (deploy/dds/fastdds_lan.xml).
+  NADINE_LAN_PEERS: "10.213.80.11 10.213.80.12 10.213.80.13"
   NADINE__llm__listen: 10.213.80.12:50051
   NADINE__tools__listen: 10.213.80.12:50052
   NADINE__memory__listen: 10.213.80.12:50053

@@ -13,19 +13,15 @@ function(nadine_multihost_test name subnet domain)
   set_tests_properties(${name} PROPERTIES LABELS "system;multihost" TIMEOUT 600 SKIP_RETURN_CODE 77
     ENVIRONMENT "${_multihost_env}")
 endfunction()
-# The demo scenario through the senses across perception, brain and body: LAN profile (multicast
-# discovery), then the Fast DDS discovery server on brain.
+# The demo scenario through the senses across perception, brain and body over the LAN profile
+# (unicast discovery to the three hosts: deploy/dds/fastdds_lan.xml says why not multicast).
+# Discovery-server mode is not run here: Fast DDS 2.9 cannot secure it (secure discovery servers
+# came with 2.10), so a secured participant on that profile is refused with a ConfigError
+# (system_security_dds_test), and without a keystore the gRPC servers may not listen on brain's
+# LAN address.
 nadine_multihost_test(system_multihost_lan 10.213.71 101 --dds lan)
-nadine_multihost_test(system_multihost_discovery_server 10.213.72 102 --dds discovery-server)
 # The whole mesh hears and sees in real time: given both cores under `ctest -j2`, as one test.
-# With security on these two fail today, and are left out of `tools/nadine test` (label pending,
-# run them with `ctest -L pending`) until fixed (issue #16): through the senses over the LAN
-# profile the dashboard's heartbeat is not discovered across hosts within 90 s; with the discovery
-# server, Fast DDS 2.9 asserts in SecurityManager::encode_rtps_message (the `fastdds discovery`
-# server runs unsecured). Both passed before security was on, when plaintext gRPC on a LAN address
-# was still allowed.
-set_tests_properties(system_multihost_lan system_multihost_discovery_server PROPERTIES PROCESSORS 2
-  LABELS "system;multihost;pending")
+set_tests_properties(system_multihost_lan PROPERTIES PROCESSORS 2)
 # Faults on the links while the visitors type: every step holds and no turn is lost.
 nadine_multihost_test(system_multihost_delay 10.213.73 103 --text --fault delay)
 nadine_multihost_test(system_multihost_loss 10.213.74 104 --text --fault loss)

@@ -387,6 +387,36 @@ TEST_CASE("DDS Security: only the robot's identities, within their permissions, 
     CHECK(read(root / "spy-heartbeat.log").find("actuator-bridge") != std::string::npos);
   }
 
+  // 8. Discovery-server mode cannot be secured by Fast DDS 2.9: a secured service refuses to start
+  // with the keys to change (exit 2), instead of asserting or running unsecured.
+  {
+    const fs::path profile = root / "discovery_client.xml";
+    std::ofstream(profile) << R"(<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles>
+  <participant profile_name="client" is_default_profile="true"><rtps><builtin><discovery_config>
+    <discoveryProtocol>CLIENT</discoveryProtocol>
+    <discoveryServersList><RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
+      <metatrafficUnicastLocatorList><locator><udpv4><address>127.0.0.1</address><port>11811</port></udpv4></locator></metatrafficUnicastLocatorList>
+    </RemoteServer></discoveryServersList>
+  </discovery_config></builtin></rtps></participant>
+</profiles></dds>)";
+    const char* loopback_profile = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+    const std::string saved = loopback_profile ? loopback_profile : "";
+    setenv("FASTRTPS_DEFAULT_PROFILES_FILE", profile.c_str(), 1);
+    setenv("NADINE_KEYSTORE", robot.c_str(), 1);
+    Child refused({nadine::system_test::bin_dir() + "/actuator-sim", "--rig", rig_path, "--paths-file",
+                   (root / "ports-refused").string(), "--domain", domain},
+                  root / "actuator-sim-refused.log");
+    unsetenv("NADINE_KEYSTORE");
+    if (saved.empty()) unsetenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+    else setenv("FASTRTPS_DEFAULT_PROFILES_FILE", saved.c_str(), 1);
+    const int code = refused.wait();
+    INFO(refused.output());
+    CHECK(code == 2);
+    CHECK(refused.output().find("NADINE_KEYSTORE: DDS Security cannot be used with Fast DDS discovery-server mode") !=
+          std::string::npos);
+  }
+
   CHECK(bridge.stop() == 0);
   CHECK(sim.stop() == 0);
   fs::remove_all(root);  // a failure above shows the logs it needs in its messages

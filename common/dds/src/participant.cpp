@@ -39,6 +39,23 @@ void add_security_properties(DomainParticipantQos& qos, const security::Identity
   set("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
 }
 
+// Fast DDS 2.9 (Debian 12) cannot secure discovery-server mode: a secured client of a server
+// asserts in SecurityManager::encode_rtps_message, and secure discovery servers arrived in Fast DDS
+// 2.10 ("Enabled secure communications on Discovery Server"). Refused with the settings to change,
+// instead of a crash or a silently unsecured mesh.
+void refuse_unsecurable_discovery(const DomainParticipantQos& qos) {
+  using eprosima::fastrtps::rtps::DiscoveryProtocol_t;
+  const auto protocol = qos.wire_protocol().builtin.discovery_config.discoveryProtocol;
+  if (protocol == DiscoveryProtocol_t::SIMPLE) return;
+  const auto setting = security::keystore_setting();
+  const char* profile = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE");
+  throw ConfigError(std::string(setting ? setting->key : "keystore") +
+                    ": DDS Security cannot be used with Fast DDS discovery-server mode (FASTRTPS_DEFAULT_PROFILES_FILE=" +
+                    (profile ? profile : "?") +
+                    "): Fast DDS 2.9 has no secure discovery server (it came with 2.10). Use the LAN profile "
+                    "deploy/dds/fastdds_lan.xml, whose unicast discovery needs no multicast either");
+}
+
 }  // namespace
 
 Result<std::shared_ptr<Participant>> Participant::create(int domain_id, const std::string& name) {
@@ -54,7 +71,10 @@ Result<std::shared_ptr<Participant>> Participant::create(int domain_id, const st
   DomainParticipantQos qos;
   factory->get_default_participant_qos(qos);
   qos.name(name);
-  if (identity) add_security_properties(qos, *identity);
+  if (identity) {
+    refuse_unsecurable_discovery(qos);
+    add_security_properties(qos, *identity);
+  }
   std::shared_ptr<Participant> self(new Participant());
   self->domain_id_ = domain_id;
   self->name_ = name;

@@ -118,7 +118,14 @@ int main(int argc, char** argv) {
 #ifdef NADINE_SIM_WITH_DDS
   std::unique_ptr<actuator_sim::SimStatePublisher> publisher;
   if (publish_hz > 0) {
-    auto created = actuator_sim::SimStatePublisher::create(domain);
+    // A keystore the DDS plugins refuse, or a profile security cannot cover, is a config error.
+    Result<std::unique_ptr<actuator_sim::SimStatePublisher>> created = make_error(ErrorCode::kUnavailable, "no DDS");
+    try {
+      created = actuator_sim::SimStatePublisher::create(domain);
+    } catch (const ConfigError& e) {
+      std::cerr << "actuator-sim: " << e.what() << "\n";
+      return 2;
+    }
     if (!created) {
       std::cerr << "actuator-sim: DDS: " << created.error().describe() << "\n";
       return 1;
