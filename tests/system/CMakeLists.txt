@@ -21,3 +21,15 @@ endforeach()
 if(TARGET memory-store)
   add_dependencies(system_security_grpc_test memory-store)
 endif()
+# Every test that starts the whole mesh runs actuator-sim on the rig's serial-port links
+# (/tmp/nadine-sim/*, configs/robots/nadine_joints.yaml), and a simulator that stops removes its
+# links: two such tests side by side under `ctest -j2` (or the namespace hosts, which share /tmp)
+# would take each other's ports away. One at a time.
+foreach(_t system_demo_scenario_test system_demo_senses_test system_chaos_test system_dead_llm_test
+    system_restart_recall_test system_wav_up_test system_up_status_test system_multihost_lan
+    system_multihost_delay system_multihost_loss system_multihost_partition
+    system_multihost_partition_standard)
+  if(TEST ${_t})
+    set_tests_properties(${_t} PROPERTIES RESOURCE_LOCK nadine_sim_ports)
+  endif()
+endforeach()

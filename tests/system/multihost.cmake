@@ -29,19 +29,8 @@ nadine_multihost_test(system_multihost_loss 10.213.74 104 --text --fault loss)
 # reaches its safe pose and comes back; with the animation engine on body (standard) it stays active.
 nadine_multihost_test(system_multihost_partition 10.213.75 105 --text --fault partition --layout thin-body)
 nadine_multihost_test(system_multihost_partition_standard 10.213.76 106 --text --fault partition --layout standard)
-# With security on both partition runs fail today (issue #16): the watcher needed an identity of
-# its own (now added by the scenario, not yet run), and in the standard layout Sarah's memories
-# were not recalled after body came back. Label pending until they pass again.
-set_tests_properties(system_multihost_partition system_multihost_partition_standard PROPERTIES
-  LABELS "system;multihost;pending")
-# With security on, discovery across the hosts is not reliable yet (issue #16): in one of three
-# clean-clone runs of the secured delay test the animation engine's heartbeat on body was never
-# discovered from perception within 90 s (the same symptom as the dashboard's in the LAN run). The
-# fault runs and compose (which passed its one secured run) share that discovery, so they are
-# pending too until the cause is found; `ctest -L pending` runs them.
-set_tests_properties(system_multihost_delay system_multihost_loss PROPERTIES LABELS "system;multihost;pending")
 # docker compose, three-host profile: image from build/bin, conversation, down.
 add_test(NAME system_multihost_compose COMMAND ${NADINE_SOURCE_DIR}/tests/system/multihost_compose_test.sh
   ${CMAKE_BINARY_DIR}/bin ${NADINE_SOURCE_DIR})
-set_tests_properties(system_multihost_compose PROPERTIES LABELS "system;multihost;pending" TIMEOUT 1500 SKIP_RETURN_CODE 77
+set_tests_properties(system_multihost_compose PROPERTIES LABELS "system;multihost" TIMEOUT 1500 SKIP_RETURN_CODE 77
   PROCESSORS 2)

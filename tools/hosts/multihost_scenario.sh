@@ -169,11 +169,28 @@ if [ "$fault" = loss ]; then
   watcher_pid=$!
   pids+=($watcher_pid)
 fi
+intruder_pid=""
+if [ -n "${NADINE_KEYSTORE:-}" ] && [ "$fault" = none ]; then
+  (
+    # An intruder on perception, on the robot's LAN profile but without a certificate, while the
+    # robot talks: it must match no writer and hear no heartbeat.
+    until grep -q "step 1 held" "$work/demo.log" 2>/dev/null; do
+      kill -0 "$demo_pid" 2>/dev/null || exit 0
+      sleep 0.2
+    done
+    NADINE_KEYSTORE="" on perception "$bin/nadine" status --domain "$domain" --wait-ms 5000 --verbose \
+      >"$work/intruder.log" 2>&1
+    echo "intruder_exit $?" >>"$work/intruder.log"
+  ) &
+  intruder_pid=$!
+  pids+=($intruder_pid)
+fi
 if [ "$fault" = partition ]; then
   (
     # Watch the actuator bridge from body itself, then cut body off once step 3 held.
+    # Its log lines (security on, ...) apart: actuator_states.log holds only "<time> <state>" lines.
     on body "$bin/nadine-actuator-watch" --domain "$domain" \
-      >"$work/actuator_states.log" 2>&1 &
+      >"$work/actuator_states.log" 2>"$work/actuator_watch.log" &
     observer=$!
     until grep -q "step 3 held" "$work/demo.log" 2>/dev/null; do
       kill -0 "$demo_pid" 2>/dev/null || { kill "$observer"; exit 0; }
@@ -194,6 +211,7 @@ fi
 wait "$demo_pid"
 demo_status=$?
 [ -n "$watcher_pid" ] && wait "$watcher_pid"
+[ -n "$intruder_pid" ] && wait "$intruder_pid"
 set -e
 cat "$work/demo.log"
 
@@ -208,6 +226,17 @@ done
 failed=0
 [ "$demo_status" = 0 ] || { echo "✗ the demo failed (exit $demo_status)"; failed=1; }
 grep -q "PASS" "$work/demo.log" || failed=1
+
+if [ -n "$intruder_pid" ]; then
+  if ! grep -q "intruder_exit" "$work/intruder.log" 2>/dev/null; then
+    echo "✗ the intruder never ran (step 1 did not hold?)"; failed=1
+  elif grep -qE "^ *[0-9.]+ s +[1-9][0-9]* heartbeat writers matched|first beat from" "$work/intruder.log" ||
+      ! grep -q "no service is running" "$work/intruder.log"; then
+    echo "✗ an intruder without a certificate heard the robot:"; cat "$work/intruder.log"; failed=1
+  else
+    echo "✓ an intruder without a certificate on perception matched no writer and heard nothing"
+  fi
+fi
 
 # Every line said must be a turn in the memory store's own data on brain.
 lost=0
