@@ -206,10 +206,26 @@ TEST_CASE("an expired client certificate of the robot's CA is refused") {
   refused(*intruder, *agent);
 }
 
-TEST_CASE("ForgetUser works for a client of the robot's CA (the refusals above were not a broken call)") {
+TEST_CASE("a robot identity not granted a memory method is refused it: the agent may not forget, the dashboard not read") {
   auto agent = agent_with_memories();
+  const int before = turns_stored(*agent);
+  const auto forgot = forget(*agent, "u-7");
+  INFO("agent ForgetUser: " << nadine::rpc::describe(forgot));
+  CHECK(forgot.error_code() == grpc::StatusCode::PERMISSION_DENIED);
+  CHECK(forgot.error_message().find("identity 'agent' may not call /nadine.memory.v1.Memory/ForgetUser") !=
+        std::string::npos);
+  auto dashboard = stub(nadine::rpc::make_channel(memory_store().address, identity(keystores().robot, "dashboard")));
+  const auto read = retrieve(*dashboard, "u-7");
+  INFO("dashboard Retrieve: " << nadine::rpc::describe(read));
+  CHECK(read.error_code() == grpc::StatusCode::PERMISSION_DENIED);
+  CHECK(turns_stored(*agent) == before);  // nothing was forgotten
+}
+
+TEST_CASE("ForgetUser works for the memory tool's identity (the refusals above were not a broken call)") {
+  auto agent = agent_with_memories();
+  auto tool = stub(nadine::rpc::make_channel(memory_store().address, identity(keystores().robot, "nadine-memory")));
   v1::ForgetUserResponse response;
-  const auto status = forget(*agent, "u-7", &response);
+  const auto status = forget(*tool, "u-7", &response);
   INFO(nadine::rpc::describe(status));
   REQUIRE(status.ok());
   CHECK(response.turns_deleted() >= 2);

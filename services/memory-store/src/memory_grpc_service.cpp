@@ -1,5 +1,6 @@
 #include "nadine/memory/memory_grpc_service.h"
 
+#include "nadine/rpc/call_access.h"
 #include "nadine/rpc/status_map.h"
 
 #include <chrono>
@@ -22,8 +23,9 @@ void fill_passage(const Passage& p, v1::Passage* out) {
 }  // namespace
 
 
-grpc::Status MemoryGrpcService::Retrieve(grpc::ServerContext*, const v1::RetrieveRequest* request,
+grpc::Status MemoryGrpcService::Retrieve(grpc::ServerContext* context, const v1::RetrieveRequest* request,
                                          v1::RetrieveResponse* response) {
+  if (auto denied = rpc::authorize_call(*context, "/nadine.memory.v1.Memory/Retrieve"); !denied.ok()) return denied;
   const auto start = std::chrono::steady_clock::now();
   if (request->k() < 0 || request->k() > 100) return {grpc::StatusCode::INVALID_ARGUMENT, "k must be in [0, 100]"};
   RetrieveRequest req;
@@ -49,8 +51,9 @@ grpc::Status MemoryGrpcService::Retrieve(grpc::ServerContext*, const v1::Retriev
   return grpc::Status::OK;
 }
 
-grpc::Status MemoryGrpcService::IngestKnowledge(grpc::ServerContext*, grpc::ServerReader<v1::Document>* reader,
+grpc::Status MemoryGrpcService::IngestKnowledge(grpc::ServerContext* context, grpc::ServerReader<v1::Document>* reader,
                                                 v1::IngestResponse* response) {
+  if (auto denied = rpc::authorize_call(*context, "/nadine.memory.v1.Memory/IngestKnowledge"); !denied.ok()) return denied;
   v1::Document doc;
   int documents = 0, chunks = 0;
   while (reader->Read(&doc)) {
@@ -64,8 +67,9 @@ grpc::Status MemoryGrpcService::IngestKnowledge(grpc::ServerContext*, grpc::Serv
   return grpc::Status::OK;
 }
 
-grpc::Status MemoryGrpcService::AppendTurns(grpc::ServerContext*, const v1::AppendTurnsRequest* request,
+grpc::Status MemoryGrpcService::AppendTurns(grpc::ServerContext* context, const v1::AppendTurnsRequest* request,
                                             v1::AppendTurnsResponse* response) {
+  if (auto denied = rpc::authorize_call(*context, "/nadine.memory.v1.Memory/AppendTurns"); !denied.ok()) return denied;
   std::vector<TurnInput> turns;
   turns.reserve(request->turns_size());
   for (const auto& t : request->turns()) {
@@ -87,8 +91,9 @@ grpc::Status MemoryGrpcService::AppendTurns(grpc::ServerContext*, const v1::Appe
   return grpc::Status::OK;
 }
 
-grpc::Status MemoryGrpcService::ListMemories(grpc::ServerContext*, const v1::ListMemoriesRequest* request,
+grpc::Status MemoryGrpcService::ListMemories(grpc::ServerContext* context, const v1::ListMemoriesRequest* request,
                                              v1::ListMemoriesResponse* response) {
+  if (auto denied = rpc::authorize_call(*context, "/nadine.memory.v1.Memory/ListMemories"); !denied.ok()) return denied;
   if (request->user_id().empty()) return {grpc::StatusCode::INVALID_ARGUMENT, "user_id is required"};
   if (request->limit() < 0 || request->offset() < 0)
     return {grpc::StatusCode::INVALID_ARGUMENT, "limit and offset must not be negative"};
@@ -108,8 +113,9 @@ grpc::Status MemoryGrpcService::ListMemories(grpc::ServerContext*, const v1::Lis
   return grpc::Status::OK;
 }
 
-grpc::Status MemoryGrpcService::ForgetUser(grpc::ServerContext*, const v1::ForgetUserRequest* request,
+grpc::Status MemoryGrpcService::ForgetUser(grpc::ServerContext* context, const v1::ForgetUserRequest* request,
                                            v1::ForgetUserResponse* response) {
+  if (auto denied = rpc::authorize_call(*context, "/nadine.memory.v1.Memory/ForgetUser"); !denied.ok()) return denied;
   if (request->user_id().empty()) return {grpc::StatusCode::INVALID_ARGUMENT, "user_id is required"};
   auto r = store_.forget_user(request->user_id());
   if (!r) return rpc::to_grpc_status(r.error());
