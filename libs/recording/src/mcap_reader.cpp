@@ -1,3 +1,4 @@
+#include <lz4frame.h>
 #include <zstd.h>
 
 #include <algorithm>
@@ -76,6 +77,34 @@ Statistics parse_statistics(std::string_view content, const std::string& where) 
   s.message_end_time = in.u64();
   s.channel_message_counts = in.map_u16_u64();
   return s;
+}
+
+// One LZ4 frame into exactly `out.size()` bytes; an error names what is wrong with the frame.
+std::optional<std::string> lz4_frame_decompress(std::string_view frame, std::string& out) {
+  LZ4F_dctx* context = nullptr;
+  if (LZ4F_isError(LZ4F_createDecompressionContext(&context, LZ4F_VERSION))) return "cannot create a context";
+  std::optional<std::string> error;
+  std::size_t in_at = 0, out_at = 0;
+  while (true) {
+    std::size_t in_size = frame.size() - in_at, out_size = out.size() - out_at;
+    const std::size_t hint =
+        LZ4F_decompress(context, out.data() + out_at, &out_size, frame.data() + in_at, &in_size, nullptr);
+    if (LZ4F_isError(hint)) {
+      error = LZ4F_getErrorName(hint);
+      break;
+    }
+    in_at += in_size;
+    out_at += out_size;
+    if (hint == 0) break;  // the frame is complete
+    if (in_size == 0 && out_size == 0) {
+      error = in_at >= frame.size() ? "the frame is cut short" : "the frame decompresses to more than the record says";
+      break;
+    }
+  }
+  LZ4F_freeDecompressionContext(context);
+  if (!error && in_at != frame.size()) error = "bytes after the end of the frame";
+  if (!error && out_at != out.size()) error = "decompressed size differs from the record's";
+  return error;
 }
 
 // Calls `on_record(opcode, content, offset_in_buffer)` for each record of a buffer of records.
@@ -353,9 +382,15 @@ Result<std::string> Reader::chunk_records(const ChunkIndex& index, bool check_cr
         return make_error(ErrorCode::kMalformed, where + ": zstd: " + ZSTD_getErrorName(n));
       if (n != uncompressed_size)
         return make_error(ErrorCode::kMalformed, where + ": decompressed size differs from the record's");
+    } else if (compression == "lz4") {
+      if (uncompressed_size > (std::uint64_t{1} << 34))
+        return make_error(ErrorCode::kMalformed, where + ": implausible size");
+      out.resize(uncompressed_size);
+      if (auto error = lz4_frame_decompress(records, out))
+        return make_error(ErrorCode::kMalformed, where + ": lz4: " + *error);
     } else {
       return make_error(ErrorCode::kInvalidArgument,
-                        where + ": compression '" + compression + "' is not supported (zstd or none)");
+                        where + ": compression '" + compression + "' is not supported (zstd, lz4 or none)");
     }
     if (out.size() != uncompressed_size)
       return make_error(ErrorCode::kMalformed, where + ": size differs from the record's");

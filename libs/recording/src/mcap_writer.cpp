@@ -1,3 +1,4 @@
+#include <lz4frame.h>
 #include <zlib.h>
 #include <zstd.h>
 
@@ -20,6 +21,22 @@ std::uint32_t crc32(std::string_view bytes, std::uint32_t previous) {
     bytes.remove_prefix(n);
   }
   return static_cast<std::uint32_t>(crc);
+}
+
+std::optional<Compression> parse_compression(std::string_view name) {
+  if (name == "none") return Compression::kNone;
+  if (name == "zstd") return Compression::kZstd;
+  if (name == "lz4") return Compression::kLz4;
+  return std::nullopt;
+}
+
+std::string_view compression_name(Compression c) {
+  switch (c) {
+    case Compression::kZstd: return "zstd";
+    case Compression::kLz4: return "lz4";
+    case Compression::kNone: break;
+  }
+  return "";
 }
 
 namespace {
@@ -139,6 +156,17 @@ Status Writer::flush_chunk() {
       return make_error(ErrorCode::kInternal, std::string("zstd: ") + ZSTD_getErrorName(n));
     records = std::string_view(compressed_).substr(0, n);
     index.compression = "zstd";
+  } else if (options_.compression == Compression::kLz4) {
+    // MCAP's lz4 is the LZ4 frame format (with its magic), not raw blocks.
+    LZ4F_preferences_t preferences{};
+    preferences.frameInfo.contentSize = chunk_.size();
+    preferences.compressionLevel = options_.lz4_level;
+    compressed_.resize(LZ4F_compressFrameBound(chunk_.size(), &preferences));
+    const std::size_t n =
+        LZ4F_compressFrame(compressed_.data(), compressed_.size(), chunk_.data(), chunk_.size(), &preferences);
+    if (LZ4F_isError(n)) return make_error(ErrorCode::kInternal, std::string("lz4: ") + LZ4F_getErrorName(n));
+    records = std::string_view(compressed_).substr(0, n);
+    index.compression = "lz4";
   }
   index.compressed_size = records.size();
   std::string head;

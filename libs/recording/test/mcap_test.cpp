@@ -75,8 +75,10 @@ std::vector<mcap::Message> read_all(mcap::Reader& reader, mcap::ReadOptions opti
 }  // namespace
 
 TEST_CASE("an MCAP recording reads back whole, in log time order, through its summary") {
-  for (const auto compression : {mcap::Compression::kZstd, mcap::Compression::kNone}) {
-    const std::string path = scratch(compression == mcap::Compression::kZstd ? "zstd.mcap" : "plain.mcap");
+  for (const auto compression : {mcap::Compression::kZstd, mcap::Compression::kLz4, mcap::Compression::kNone}) {
+    const std::string name(mcap::compression_name(compression));
+    INFO("compression '" << name << "'");
+    const std::string path = scratch((name.empty() ? "plain" : name) + ".mcap");
     const auto written = write_sample(path, compression, 4096, 600);
     auto reader = mcap::Reader::open(path).value();
     const auto& summary = reader->summary();
@@ -98,7 +100,8 @@ TEST_CASE("an MCAP recording reads back whole, in log time order, through its su
     CHECK(summary.channels.at(2).schema_id == 0);
     CHECK(summary.metadata.at("nadine").at("robot") == "nadine");
     for (const auto& ci : summary.chunk_indexes) {
-      CHECK(ci.compression == (compression == mcap::Compression::kZstd ? "zstd" : ""));
+      CHECK(ci.compression == name);
+      if (compression != mcap::Compression::kNone) CHECK(ci.compressed_size < ci.uncompressed_size);
       CHECK_FALSE(ci.message_index_offsets.empty());
     }
     CHECK(reader->verify().ok());
@@ -147,6 +150,50 @@ TEST_CASE("the file has the spec's frame: magic, header, data end, summary offse
   CHECK(summary_crc ==
         mcap::crc32(std::string_view(bytes).substr(summary_start, footer + 25 - summary_start)));
   CHECK(mcap::crc32("123456789") == 0xCBF43926u);  // the CRC-32 check value
+}
+
+TEST_CASE("lz4 chunks are LZ4 frames; a damaged frame is refused with where it is") {
+  CHECK(mcap::parse_compression("lz4") == mcap::Compression::kLz4);
+  CHECK(mcap::parse_compression("zstd") == mcap::Compression::kZstd);
+  CHECK(mcap::parse_compression("none") == mcap::Compression::kNone);
+  CHECK_FALSE(mcap::parse_compression("gzip").has_value());
+  const std::string path = scratch("lz4_frames.mcap");
+  write_sample(path, mcap::Compression::kLz4, 4096, 200);
+  std::string bytes = slurp(path);
+  auto reader0 = mcap::Reader::open(path).value();
+  const auto chunks = reader0->summary().chunk_indexes;
+  REQUIRE(chunks.size() > 2);
+  for (const auto& ci : chunks) {
+    // The records start after opcode, length, start/end time, size, CRC, "lz4" and its length.
+    const std::size_t records = ci.chunk_start_offset + 1 + 8 + 8 + 8 + 8 + 4 + 4 + 3 + 8;
+    CHECK(bytes.substr(records, 4) == std::string("\x04\x22\x4d\x18", 4));  // the LZ4 frame magic
+  }
+  // A byte inside the second chunk's compressed blocks: LZ4 or the CRC finds it, never silently.
+  const auto& second = chunks.at(1);
+  bytes[second.chunk_start_offset + second.chunk_length / 2] ^= 0x5A;
+  spit(path, bytes);
+  auto reader = mcap::Reader::open(path).value();
+  const auto verified = reader->verify();
+  REQUIRE_FALSE(verified.ok());
+  CHECK(verified.error().code == ErrorCode::kMalformed);
+  CHECK(verified.error().message.find("chunk at " + std::to_string(second.chunk_start_offset)) != std::string::npos);
+}
+
+TEST_CASE("a recording cut short in an lz4 chunk gives every complete chunk") {
+  const std::string path = scratch("lz4_whole.mcap");
+  write_sample(path, mcap::Compression::kLz4, 4096, 400);
+  auto whole = mcap::Reader::open(path).value();
+  const auto& chunks = whole->summary().chunk_indexes;
+  REQUIRE(chunks.size() > 3);
+  const auto& third = chunks.at(2);
+  const std::string cut_path = scratch("lz4_cut.mcap");
+  spit(cut_path, slurp(path).substr(0, third.chunk_start_offset + third.chunk_length - 3));
+  auto reader = mcap::Reader::open(cut_path).value();
+  CHECK_FALSE(reader->summary().indexed);
+  CHECK(reader->summary().chunk_indexes.size() == 2);
+  const auto got = read_all(*reader);
+  CHECK(got.size() == reader->summary().statistics->message_count);
+  CHECK_FALSE(got.empty());
 }
 
 TEST_CASE("a topic filter reads only that channel's chunks and messages") {

@@ -1,6 +1,6 @@
 #pragma once
 // MCAP (https://mcap.dev/spec), written from the specification: the container ROS 2 and Foxglove
-// use for recordings. The writer puts every Schema, Channel and Message record into zstd (or
+// use for recordings. The writer puts every Schema, Channel and Message record into zstd, lz4 (or
 // uncompressed) chunks, writes one Message Index per channel after each chunk, and on close a
 // summary (schemas, channels, chunk indexes, statistics, metadata indexes) with summary offsets
 // and CRCs. The reader uses the summary when there is one (seek by chunk index) and otherwise
@@ -20,7 +20,12 @@
 
 namespace nadine::recording::mcap {
 
-enum class Compression { kNone, kZstd };
+enum class Compression { kNone, kZstd, kLz4 };
+
+// "none" | "zstd" | "lz4" (the spy's --compression), nullopt for anything else.
+std::optional<Compression> parse_compression(std::string_view name);
+// The name a Chunk record carries: "" (none), "zstd", "lz4" (the LZ4 frame format).
+std::string_view compression_name(Compression c);
 
 struct Schema {
   std::uint16_t id = 0;  // never 0
@@ -75,6 +80,7 @@ struct WriterOptions {
   Compression compression = Compression::kZstd;
   std::size_t chunk_size = 1 << 20;  // uncompressed bytes per chunk before it is closed
   int zstd_level = 3;
+  int lz4_level = 0;  // 0: LZ4's fast default; higher is LZ4 HC (slower, smaller)
 };
 
 class Writer {
