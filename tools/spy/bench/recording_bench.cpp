@@ -4,6 +4,8 @@
 // 50 animation frames, 2 affect states, 1 utterance. Each sample is serialized once beforehand
 // (the CDR bytes the spy would receive); the timed part is what the recorder does per sample:
 //   mcap          McapRecorder without views: the bytes into zstd chunks
+//   mcap-lz4      the same into lz4 chunks (`--compression lz4`)
+//   mcap-none     the same, uncompressed chunks (`--compression none`)
 //   mcap+views    as `nadine spy record` does: plus the JSON conversion of video frames and the
 //                 foxglove.CompressedImage view
 //   jsonl         the JSON conversion of every sample (as the bus does for it) and one line each
@@ -118,9 +120,11 @@ void report(const char* name, const Result& r, std::size_t samples, double input
 }
 
 Result run_mcap(const std::vector<Prepared>& samples, const std::vector<std::string>& topics,
-                const std::string& path, bool views) {
+                const std::string& path, bool views,
+                nadine::recording::mcap::Compression compression = nadine::recording::mcap::Compression::kZstd) {
   spy::McapRecorderOptions options;
   options.views = views;
+  options.writer.compression = compression;
   auto rec = spy::McapRecorder::open(path, topics, options).value();
   const auto start = std::chrono::steady_clock::now();
   const double cpu_start = thread_cpu_seconds();
@@ -178,9 +182,14 @@ int main(int argc, char** argv) {
   const std::string base =
       (std::filesystem::path(dir) / ("nadine-bench-recording-" + std::to_string(getpid()))).string();
   report("mcap", run_mcap(samples, topics, base + ".mcap", false), samples.size(), mb);
+  report("mcap-lz4", run_mcap(samples, topics, base + "-lz4.mcap", false, nadine::recording::mcap::Compression::kLz4),
+         samples.size(), mb);
+  report("mcap-none", run_mcap(samples, topics, base + "-none.mcap", false, nadine::recording::mcap::Compression::kNone),
+         samples.size(), mb);
   report("mcap+views", run_mcap(samples, topics, base + "-views.mcap", true), samples.size(), mb);
   report("jsonl", run_jsonl(samples, topics, base + ".jsonl"), samples.size(), mb);
-  for (const char* suffix : {".mcap", "-views.mcap", ".jsonl"}) std::filesystem::remove(base + suffix);
+  for (const char* suffix : {".mcap", "-lz4.mcap", "-none.mcap", "-views.mcap", ".jsonl"})
+    std::filesystem::remove(base + suffix);
   for (auto& p : samples) {
     dds_sample_free(p.c_sample, p.type->descriptor, DDS_FREE_CONTENTS);
     std::free(p.c_sample);

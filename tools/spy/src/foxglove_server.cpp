@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
+#include <asio/ssl.hpp>
+#include <websocketpp/config/asio.hpp>
 #include <websocketpp/config/asio_no_tls.hpp>
 #include <websocketpp/server.hpp>
 
@@ -16,7 +18,6 @@ namespace nadine::spy {
 
 namespace {
 constexpr const char* kSubprotocol = "foxglove.websocket.v1";
-using Server = websocketpp::server<websocketpp::config::asio>;
 using Handle = websocketpp::connection_hdl;
 using nlohmann::json;
 
@@ -26,19 +27,47 @@ void put_le(std::string& out, std::uint64_t v, int bytes) {
 }  // namespace
 
 struct FoxgloveServer::Impl {
+  virtual ~Impl() = default;
+  virtual std::uint16_t port() const = 0;
+  virtual bool tls() const = 0;
+  virtual void set_first_subscriber(std::function<void(std::uint32_t)> callback) = 0;
+  virtual void publish(std::uint32_t channel_id, std::uint64_t receive_time_ns, std::string_view payload) = 0;
+  virtual FoxgloveStats stats() const = 0;
+  virtual void stop() = 0;
+};
+
+namespace {
+
+// The protocol over one of websocketpp's configurations: asio (ws://) or asio_tls (wss://).
+template <class Config>
+struct ServerImpl final : FoxgloveServer::Impl {
+  using Server = websocketpp::server<Config>;
+  static constexpr bool kTls = !std::is_same_v<Config, websocketpp::config::asio>;
   FoxgloveServerOptions options;
   std::vector<FoxgloveChannel> channels;
   std::map<std::uint32_t, std::size_t> channel_index;
   Server server;
   std::thread thread;
-  std::uint16_t port = 0;
+  std::uint16_t bound_port = 0;
+  std::shared_ptr<asio::ssl::context> tls_context;
   mutable std::mutex mutex;
   // Per connection: subscription id -> channel id.
   std::map<Handle, std::map<std::uint32_t, std::uint32_t>, std::owner_less<Handle>> clients;
   std::set<std::uint32_t> ever_subscribed;
   std::function<void(std::uint32_t)> first_subscriber;
-  FoxgloveStats stats;
+  FoxgloveStats counters;
   std::atomic<bool> stopped{false};
+
+  std::uint16_t port() const override { return bound_port; }
+  bool tls() const override { return kTls; }
+  void set_first_subscriber(std::function<void(std::uint32_t)> callback) override {
+    std::lock_guard lock(mutex);
+    first_subscriber = std::move(callback);
+  }
+  FoxgloveStats stats() const override {
+    std::lock_guard lock(mutex);
+    return counters;
+  }
 
   void send_text(Handle h, const json& message) {
     websocketpp::lib::error_code ec;
@@ -52,7 +81,7 @@ struct FoxgloveServer::Impl {
     {
       std::lock_guard lock(mutex);
       clients[h];
-      ++stats.clients;
+      ++counters.clients;
     }
     send_text(h,
               {{"op", "serverInfo"},
@@ -79,7 +108,7 @@ struct FoxgloveServer::Impl {
   }
 
   // Every client message is checked; a bad one gets a status reply and changes nothing.
-  void on_message(Handle h, Server::message_ptr message) {
+  void on_message(Handle h, typename Server::message_ptr message) {
     if (message->get_opcode() != websocketpp::frame::opcode::text) {
       status(h, 2, "client publishing is not offered by this server");
       return;
@@ -147,19 +176,46 @@ struct FoxgloveServer::Impl {
     con->set_status(websocketpp::http::status_code::bad_request);
     return false;
   }
+
+  void on_fail(Handle h) {
+    std::lock_guard lock(mutex);
+    clients.erase(h);
+    ++counters.refused;
+  }
+
+  void publish(std::uint32_t channel_id, std::uint64_t receive_time_ns, std::string_view payload) override;
+  void stop() override;
+  bool listen(std::string& error);
 };
+
+// The wss:// context: the spy's certificate and key, and the CA a client's certificate must chain
+// to (mutual TLS, as the robot's gRPC servers require). TLS 1.2 at least.
+std::shared_ptr<asio::ssl::context> make_tls_context(const FoxgloveServerOptions& o, std::string& error) {
+  try {
+    auto context = std::make_shared<asio::ssl::context>(asio::ssl::context::tls_server);
+    context->set_options(asio::ssl::context::default_workarounds | asio::ssl::context::no_sslv2 |
+                         asio::ssl::context::no_sslv3 | asio::ssl::context::no_tlsv1 |
+                         asio::ssl::context::no_tlsv1_1 | asio::ssl::context::single_dh_use);
+    context->use_certificate_chain_file(o.tls_certificate_file);
+    context->use_private_key_file(o.tls_private_key_file, asio::ssl::context::pem);
+    context->load_verify_file(o.tls_client_ca_file);
+    context->set_verify_mode(asio::ssl::verify_peer | asio::ssl::verify_fail_if_no_peer_cert);
+    return context;
+  } catch (const std::exception& e) {
+    error = "TLS: cannot use " + o.tls_certificate_file + ", " + o.tls_private_key_file + " and " +
+            o.tls_client_ca_file + ": " + e.what();
+    return nullptr;
+  }
+}
+
+}  // namespace
 
 FoxgloveServer::FoxgloveServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
-std::unique_ptr<FoxgloveServer> FoxgloveServer::start(const FoxgloveServerOptions& options,
-                                                      std::vector<FoxgloveChannel> channels,
-                                                      std::string& error) {
-  auto impl = std::make_unique<Impl>();
-  impl->options = options;
-  impl->channels = std::move(channels);
-  for (std::size_t i = 0; i < impl->channels.size(); ++i) impl->channel_index[impl->channels[i].id] = i;
-  Impl* raw = impl.get();
-  Server& s = impl->server;
+template <class Config>
+bool ServerImpl<Config>::listen(std::string& error) {
+  auto* raw = this;
+  Server& s = server;
   s.clear_access_channels(websocketpp::log::alevel::all);
   s.clear_error_channels(websocketpp::log::elevel::all);
   s.set_error_channels(websocketpp::log::elevel::fatal);
@@ -167,14 +223,17 @@ std::unique_ptr<FoxgloveServer> FoxgloveServer::start(const FoxgloveServerOption
   s.init_asio(ec);
   if (ec) {
     error = "websocket: " + ec.message();
-    return nullptr;
+    return false;
   }
   s.set_reuse_addr(true);
   s.set_validate_handler([raw](Handle h) { return raw->validate(h); });
   s.set_open_handler([raw](Handle h) { raw->on_open(h); });
   s.set_close_handler([raw](Handle h) { raw->on_close(h); });
-  s.set_fail_handler([raw](Handle h) { raw->on_close(h); });
-  s.set_message_handler([raw](Handle h, Server::message_ptr m) {
+  s.set_fail_handler([raw](Handle h) { raw->on_fail(h); });
+  if constexpr (kTls) {
+    s.set_tls_init_handler([raw](Handle) { return raw->tls_context; });
+  }
+  s.set_message_handler([raw](Handle h, typename Server::message_ptr m) {
     try {
       raw->on_message(h, m);
     } catch (const std::exception& e) {  // never across the server loop
@@ -185,27 +244,50 @@ std::unique_ptr<FoxgloveServer> FoxgloveServer::start(const FoxgloveServerOption
   const auto address = asio::ip::make_address(options.host, aec);
   if (aec) {
     error = "not an IP address: " + options.host;
-    return nullptr;
+    return false;
   }
   s.listen(asio::ip::tcp::endpoint(address, options.port), ec);
   if (ec) {
     error = "cannot listen on " + options.host + ":" + std::to_string(options.port) + ": " + ec.message();
-    return nullptr;
+    return false;
   }
   s.start_accept(ec);
   if (ec) {
     error = "cannot accept: " + ec.message();
-    return nullptr;
+    return false;
   }
-  impl->port = s.get_local_endpoint(aec).port();
-  impl->thread = std::thread([raw] {
+  bound_port = s.get_local_endpoint(aec).port();
+  thread = std::thread([raw] {
     try {
       raw->server.run();
     } catch (const std::exception&) {
       // the loop ends; stop() still joins
     }
   });
-  return std::unique_ptr<FoxgloveServer>(new FoxgloveServer(std::move(impl)));
+  return true;
+}
+
+std::unique_ptr<FoxgloveServer> FoxgloveServer::start(const FoxgloveServerOptions& options,
+                                                      std::vector<FoxgloveChannel> channels,
+                                                      std::string& error) {
+  const int tls_files = !options.tls_certificate_file.empty() + !options.tls_private_key_file.empty() +
+                        !options.tls_client_ca_file.empty();
+  if (tls_files != 0 && tls_files != 3) {
+    error = "TLS needs a certificate, its key and the clients' CA (all three)";
+    return nullptr;
+  }
+  auto setup = [&](auto impl) -> std::unique_ptr<FoxgloveServer> {
+    impl->options = options;
+    impl->channels = std::move(channels);
+    for (std::size_t i = 0; i < impl->channels.size(); ++i) impl->channel_index[impl->channels[i].id] = i;
+    if (!impl->listen(error)) return nullptr;
+    return std::unique_ptr<FoxgloveServer>(new FoxgloveServer(std::move(impl)));
+  };
+  if (tls_files == 0) return setup(std::make_unique<ServerImpl<websocketpp::config::asio>>());
+  auto impl = std::make_unique<ServerImpl<websocketpp::config::asio_tls>>();
+  impl->tls_context = make_tls_context(options, error);
+  if (!impl->tls_context) return nullptr;
+  return setup(std::move(impl));
 }
 
 FoxgloveServer::~FoxgloveServer() {
@@ -213,25 +295,42 @@ FoxgloveServer::~FoxgloveServer() {
 }
 
 std::uint16_t FoxgloveServer::port() const {
-  return impl_->port;
+  return impl_->port();
+}
+
+bool FoxgloveServer::tls() const {
+  return impl_->tls();
 }
 
 void FoxgloveServer::on_first_subscriber(std::function<void(std::uint32_t)> callback) {
-  std::lock_guard lock(impl_->mutex);
-  impl_->first_subscriber = std::move(callback);
+  impl_->set_first_subscriber(std::move(callback));
 }
 
 void FoxgloveServer::publish(std::uint32_t channel_id, std::uint64_t receive_time_ns,
                              std::string_view payload) {
-  std::lock_guard lock(impl_->mutex);
-  for (auto& [h, subs] : impl_->clients) {
+  impl_->publish(channel_id, receive_time_ns, payload);
+}
+
+FoxgloveStats FoxgloveServer::stats() const {
+  return impl_->stats();
+}
+
+void FoxgloveServer::stop() {
+  if (impl_) impl_->stop();
+}
+
+template <class Config>
+void ServerImpl<Config>::publish(std::uint32_t channel_id, std::uint64_t receive_time_ns,
+                                 std::string_view payload) {
+  std::lock_guard lock(mutex);
+  for (auto& [h, subs] : clients) {
     for (const auto& [sub_id, channel] : subs) {
       if (channel != channel_id) continue;
       websocketpp::lib::error_code ec;
-      auto con = impl_->server.get_con_from_hdl(h, ec);
+      auto con = server.get_con_from_hdl(h, ec);
       if (ec || !con) continue;
-      if (con->get_buffered_amount() > impl_->options.max_buffered_bytes) {
-        ++impl_->stats.frames_dropped;
+      if (con->get_buffered_amount() > options.max_buffered_bytes) {
+        ++counters.frames_dropped;
         continue;
       }
       std::string frame;
@@ -241,27 +340,22 @@ void FoxgloveServer::publish(std::uint32_t channel_id, std::uint64_t receive_tim
       put_le(frame, receive_time_ns, 8);
       frame.append(payload);
       con->send(frame, websocketpp::frame::opcode::binary);
-      ++impl_->stats.frames_sent;
+      ++counters.frames_sent;
     }
   }
 }
 
-FoxgloveStats FoxgloveServer::stats() const {
-  std::lock_guard lock(impl_->mutex);
-  return impl_->stats;
-}
-
-void FoxgloveServer::stop() {
-  if (!impl_ || impl_->stopped.exchange(true)) return;
+template <class Config>
+void ServerImpl<Config>::stop() {
+  if (stopped.exchange(true)) return;
   websocketpp::lib::error_code ec;
-  impl_->server.stop_listening(ec);
+  server.stop_listening(ec);
   {
-    std::lock_guard lock(impl_->mutex);
-    for (auto& [h, subs] : impl_->clients)
-      impl_->server.close(h, websocketpp::close::status::going_away, "server stops", ec);
+    std::lock_guard lock(mutex);
+    for (auto& [h, subs] : clients) server.close(h, websocketpp::close::status::going_away, "server stops", ec);
   }
-  impl_->server.stop();
-  if (impl_->thread.joinable()) impl_->thread.join();
+  server.stop();
+  if (thread.joinable()) thread.join();
 }
 
 }  // namespace nadine::spy

@@ -126,8 +126,13 @@ std::vector<ChannelSpec> channels_for(const std::vector<std::string>& topics) {
 
 std::vector<ViewMessage> derive_views(const ReceivedSample& s) {
   if (!s.sample.is_object()) return {};
-  // The writer's source stamp (wall clock) is what the image and its annotations share.
-  const std::int64_t stamp = s.source_ns > 0 ? s.source_ns : s.received_unix_ns;
+  // The sample's own stamp: a FaceArray carries the stamp of the frame it was found in, so the
+  // image and its annotations get the same timestamp (Foxglove's Image panel pairs them by it).
+  // Without one, the writer's source stamp, else the receive time.
+  const json own = s.sample.value("stamp", json(0));
+  const std::int64_t stamp = own.is_number_integer() && own.get<std::int64_t>() > 0 ? own.get<std::int64_t>()
+                             : s.source_ns > 0                                         ? s.source_ns
+                                                                                       : s.received_unix_ns;
   if (s.topic == kVideo) {
     const std::string encoding = s.sample.value("encoding", "");
     const std::string frame_id = "camera_" + std::to_string(s.sample.value("camera_id", 0));

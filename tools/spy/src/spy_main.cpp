@@ -12,6 +12,7 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -23,10 +24,13 @@
 #include "nadine/dds/topics.h"
 #include "nadine/recording/json_lines.h"
 #include "nadine/recording/mcap.h"
+#include "nadine/security/keystore.h"
 #include "nadine/spy/cyclone_bus.h"
+#include "nadine/spy/cyclone_security.h"
 #include "nadine/spy/foxglove_server.h"
 #include "nadine/spy/foxglove_views.h"
 #include "nadine/spy/mcap_recorder.h"
+#include "nadine/spy/rate_meter.h"
 #include "nadine/spy/replay.h"
 
 using namespace nadine;
@@ -48,7 +52,8 @@ struct Args {
 
 Args parse(int argc, char** argv) {
   static const std::set<std::string> kValueFlags = {"--config", "--domain", "--count", "--duration", "--rate",
-                                                    "--topics", "--wait-ms", "--format", "--host", "--port"};
+                                                    "--topics", "--wait-ms", "--format", "--host", "--port",
+                                                    "--compression", "--listen", "--keystore", "--window"};
   Args a;
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
@@ -88,19 +93,32 @@ void shorten(json& j) {
 
 int usage() {
   std::fprintf(stderr,
-               "usage: nadine spy list [--wait-ms N]\n"
+               "usage: nadine spy list [--wait-ms N] [--window S]   (measured rates: first second skipped, then S (2) s)\n"
                "       nadine spy echo TOPIC [--count N] [--full]\n"
-               "       nadine spy hz TOPIC [--duration S]\n"
-               "       nadine spy record FILE [--format mcap|jsonl] [--duration S] [--topics a,b] [--video] [--no-views]\n"
+               "       nadine spy hz TOPIC [--duration S] [--window S]   (first second skipped; rate over the last S (5) s)\n"
+               "       nadine spy record FILE [--format mcap|jsonl] [--compression zstd|lz4|none] [--duration S] [--topics a,b]\n"
+               "                [--video] [--no-views]\n"
                "                (MCAP when FILE ends in .mcap or --format mcap; JSON lines otherwise)\n"
                "       nadine spy replay FILE [--rate R] [--wait-ms N] [--force]\n"
                "       nadine spy info FILE.mcap [--verify]\n"
-               "       nadine spy foxglove [--host 127.0.0.1] [--port 8765] [--topics a,b]\n"
-               "       (all take --domain N / --config FILE)\n");
+               "       nadine spy foxglove [--listen 127.0.0.1:8765] [--topics a,b]   (--host H / --port P: its parts)\n"
+               "       (all take --domain N / --config FILE, and --keystore DIR as NADINE_KEYSTORE)\n");
   return 2;
 }
 
+// The measurement window of hz and list (--window S); the first second is never counted.
+spy::RateMeterOptions rate_options(const Args& a, double default_window_s) {
+  spy::RateMeterOptions o;
+  const double window = std::stod(a.get("--window", std::to_string(default_window_s)));
+  if (!(window > 0) || window > 3600) throw std::invalid_argument("--window must be > 0 and at most 3600 seconds");
+  o.window = static_cast<Nanos>(window * 1e9);
+  return o;
+}
+
+// Discovery, then the measured rate of every topic that has writers: each is subscribed, its
+// first second is skipped and the rate taken over --window (2 s).
 int cmd_list(const Args& a, spy::CycloneBus& bus) {
+  const spy::RateMeterOptions options = rate_options(a, 2.0);
   const auto endpoints = bus.discover(std::chrono::milliseconds(std::stoi(a.get("--wait-ms", "1500"))));
   std::map<std::string, std::pair<int, int>> counts;  // topic -> writers, readers
   std::map<std::string, std::string> types;
@@ -110,15 +128,38 @@ int cmd_list(const Args& a, spy::CycloneBus& bus) {
     (e.writer ? c.first : c.second)++;
     types[e.topic] = e.type_name;
   }
-  std::printf("%-28s %-24s %7s %7s  %s\n", "TOPIC", "TYPE", "WRITERS", "READERS", "RATE");
+  std::map<std::string, std::unique_ptr<spy::RateMeter>> meters;
+  for (const auto& [topic, c] : counts) {
+    if (c.first == 0 || dds::find_topic(topic) == nullptr) continue;
+    auto meter = std::make_unique<spy::RateMeter>(SystemClock::instance(), options);
+    spy::RateMeter* raw = meter.get();
+    if (auto s = bus.subscribe(topic, [raw](const spy::ReceivedSample&) { raw->on_sample(); }, spy::Delivery::kCdr); !s) {
+      std::fprintf(stderr, "nadine spy: %s: %s\n", topic.c_str(), s.error().message.c_str());
+      continue;
+    }
+    meters[topic] = std::move(meter);
+  }
+  if (!meters.empty()) {
+    std::fprintf(stderr, "measuring %zu topics with writers for %.0f s (the first second is not counted)...\n",
+                 meters.size(), to_seconds(options.warmup + options.window));
+    wait_for_stop(std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::nanoseconds(options.warmup + options.window)));
+  }
+  bus.stop_reading();
+  auto measured = [&](const std::string& topic) -> std::string {
+    const auto m = meters.find(topic);
+    return m == meters.end() ? "-" : spy::format_rate(m->second->read());
+  };
+  std::printf("%-28s %-24s %7s %7s  %-12s %s\n", "TOPIC", "TYPE", "WRITERS", "READERS", "RATE", "NOMINAL");
   for (const dds::TopicSpec* spec : dds::all_topics()) {
-    const auto c = counts[std::string(spec->name)];
-    std::printf("%-28s %-24s %7d %7d  %s\n", std::string(spec->name).c_str(), std::string(spec->type_name).c_str(), c.first,
-                c.second, std::string(spec->rate).c_str());
-    counts.erase(std::string(spec->name));
+    const std::string name(spec->name);
+    const auto c = counts[name];
+    std::printf("%-28s %-24s %7d %7d  %-12s %s\n", name.c_str(), std::string(spec->type_name).c_str(), c.first,
+                c.second, measured(name).c_str(), std::string(spec->rate).c_str());
+    counts.erase(name);
   }
   for (const auto& [topic, c] : counts) {
-    std::printf("%-28s %-24s %7d %7d  (not in the topic table)\n", topic.c_str(), types[topic].c_str(), c.first, c.second);
+    std::printf("%-28s %-24s %7d %7d  %-12s (not in the topic table)\n", topic.c_str(), types[topic].c_str(), c.first,
+                c.second, "-");
   }
   return 0;
 }
@@ -149,26 +190,39 @@ int cmd_echo(const Args& a, spy::CycloneBus& bus) {
   return 0;
 }
 
+// Prints the measured rate every second: over the last --window (5 s), from receive-time
+// intervals, after skipping the first second after the first sample (history and start-up bursts).
 int cmd_hz(const Args& a, spy::CycloneBus& bus) {
   if (a.positional.empty()) return usage();
-  std::atomic<long> count{0};
-  auto status = bus.subscribe(a.positional[0], [&](const spy::ReceivedSample&) { count++; });
+  const std::string& topic = a.positional[0];
+  spy::RateMeter meter(SystemClock::instance(), rate_options(a, 5.0));
+  auto status = bus.subscribe(topic, [&](const spy::ReceivedSample&) { meter.on_sample(); }, spy::Delivery::kCdr);
   if (!status) {
     std::fprintf(stderr, "nadine spy: %s\n", status.error().message.c_str());
     return 1;
   }
   const double duration = std::stod(a.get("--duration", "0"));
   const auto start = std::chrono::steady_clock::now();
-  long total = 0;
   while (!stop_requested()) {
     wait_for_stop(1s);
-    const long n = count.exchange(0);
-    total += n;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("%s: %ld Hz (average %.1f Hz over %.0f s)\n", a.positional[0].c_str(), n, total / elapsed, elapsed);
+    const spy::RateReading r = meter.read();
+    if (!r.any) {
+      std::printf("%s: no samples yet\n", topic.c_str());
+    } else if (r.warming_up) {
+      std::printf("%s: warming up (the first second after the first sample is not counted)\n", topic.c_str());
+    } else if (!r.hz) {
+      std::printf("%s: %s (%zu samples in the last %.1f s)\n", topic.c_str(), spy::format_rate(r).c_str(), r.samples,
+                  r.window_s);
+    } else {
+      std::printf("%s: %s (min %.3f s, max %.3f s, std dev %.3f s; %zu samples over %.2f s; %llu of the first second not counted)\n",
+                  topic.c_str(), spy::format_rate(r).c_str(), r.min_interval_s, r.max_interval_s, r.stddev_interval_s,
+                  r.samples, r.span_s, static_cast<unsigned long long>(r.not_counted));
+    }
     std::fflush(stdout);
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (duration > 0 && elapsed >= duration) break;
   }
+  bus.stop_reading();
   return 0;
 }
 
@@ -208,6 +262,13 @@ int cmd_record_mcap(const Args& a, spy::CycloneBus& bus, int domain, const std::
   const std::string& path = a.positional[0];
   spy::McapRecorderOptions options;
   options.views = !a.has("--no-views");
+  const std::string compression = a.get("--compression", "zstd");
+  const auto chosen = recording::mcap::parse_compression(compression);
+  if (!chosen) {
+    std::fprintf(stderr, "nadine spy: --compression is zstd, lz4 or none, not %s\n", compression.c_str());
+    return 2;
+  }
+  options.writer.compression = *chosen;
   std::string topic_list;
   for (const auto& t : topics) topic_list += (topic_list.empty() ? "" : ",") + t;
   options.metadata = {{"domain", std::to_string(domain)},
@@ -238,7 +299,8 @@ int cmd_record_mcap(const Args& a, spy::CycloneBus& bus, int domain, const std::
       return 1;
     }
   }
-  std::fprintf(stderr, "recording %zu topics to %s (MCAP); Ctrl-C stops\n", topics.size(), path.c_str());
+  std::fprintf(stderr, "recording %zu topics to %s (MCAP, %s chunks); Ctrl-C stops\n", topics.size(), path.c_str(),
+               compression.c_str());
   auto last_flush = std::chrono::steady_clock::now();
   run_until_stopped(a, [&] {
     // A chunk at least every second: a crash loses one second, not a megabyte.
@@ -278,6 +340,10 @@ int cmd_record(const Args& a, spy::CycloneBus& bus, int domain) {
     }
   }
   if (format == "mcap") return cmd_record_mcap(a, bus, domain, topics);
+  if (a.has("--compression")) {
+    std::fprintf(stderr, "nadine spy: --compression is for MCAP recordings (JSON lines are not compressed)\n");
+    return 2;
+  }
   recording::JsonLinesWriter writer(path, topics);
   if (!writer.ok()) {
     std::fprintf(stderr, "nadine spy: cannot write %s\n", path.c_str());
@@ -425,22 +491,78 @@ int cmd_info(const Args& a) {
   return 0;
 }
 
-bool is_loopback(const std::string& host) { return host == "127.0.0.1" || host == "::1" || host.rfind("127.", 0) == 0; }
+// Where the bridge listens: --listen HOST:PORT ([::1]:PORT for IPv6), or its parts --host and
+// --port; `flag` is the one that named the host, for the messages.
+struct ListenAddress {
+  std::string host = "127.0.0.1";
+  int port = 8765;
+  std::string flag = "--listen";
+  std::string text() const { return host.find(':') != std::string::npos ? "[" + host + "]:" + std::to_string(port) : host + ":" + std::to_string(port); }
+};
+
+std::optional<ListenAddress> listen_address(const Args& a) {
+  ListenAddress l;
+  if (a.has("--listen")) {
+    const std::string v = a.get("--listen", "");
+    std::string host, port;
+    if (!v.empty() && v.front() == '[') {
+      const auto close = v.find("]:");
+      if (close == std::string::npos) return std::nullopt;
+      host = v.substr(1, close - 1);
+      port = v.substr(close + 2);
+    } else {
+      const auto colon = v.rfind(':');
+      if (colon == std::string::npos || v.find(':') != colon) return std::nullopt;
+      host = v.substr(0, colon);
+      port = v.substr(colon + 1);
+    }
+    if (host.empty() || port.empty() || port.find_first_not_of("0123456789") != std::string::npos || port.size() > 5)
+      return std::nullopt;
+    l.host = host;
+    l.port = std::stoi(port);
+  }
+  if (a.has("--host")) {
+    l.host = a.get("--host", l.host);
+    l.flag = "--host";
+  }
+  if (a.has("--port")) {
+    const std::string port = a.get("--port", "");
+    if (port.empty() || port.find_first_not_of("0123456789") != std::string::npos || port.size() > 5) return std::nullopt;
+    l.port = std::stoi(port);
+  }
+  if (l.host == "localhost") l.host = "127.0.0.1";
+  if (l.port > 65535) return std::nullopt;
+  return l;
+}
+
+bool is_loopback(const std::string& host) {
+  unsigned b = 0, c = 0, d = 0;
+  char tail = 0;
+  return host == "::1" || std::sscanf(host.c_str(), "127.%u.%u.%u%c", &b, &c, &d, &tail) == 3;
+}
+
+// Before any DDS: where to listen, and whether that is allowed. Plaintext stays on loopback (the
+// rule gRPC follows); other addresses need a keystore, whose identity the bridge then shows over
+// wss:// (exit 2 otherwise, naming the flag).
+std::optional<ListenAddress> foxglove_listen_or_refuse(const Args& a) {
+  const auto listen = listen_address(a);
+  if (!listen) {
+    std::fprintf(stderr, "nadine spy: --listen is HOST:PORT (e.g. 127.0.0.1:8765, [::1]:8765; port 0 = any), --port 0..65535\n");
+    return std::nullopt;
+  }
+  if (!is_loopback(listen->host) && !security::keystore_setting()) {
+    std::fprintf(stderr,
+                 "nadine spy: %s %s is not a loopback address, and the Foxglove bridge serves plaintext only on this\n"
+                 "            host: give it a keystore (--keystore DIR or NADINE_KEYSTORE; nadine security init DIR) to\n"
+                 "            serve wss://, or listen on 127.0.0.1 (and reach it with `ssh -L 8765:127.0.0.1:8765 robot`).\n",
+                 listen->flag.c_str(), listen->flag == "--host" ? listen->host.c_str() : listen->text().c_str());
+    return std::nullopt;
+  }
+  return listen;
+}
 
 // A live view for Foxglove: every topic of the table as its IDL type, plus the image views.
-int cmd_foxglove(const Args& a, spy::CycloneBus& bus) {
-  const std::string host = a.get("--host", "127.0.0.1");
-  if (!is_loopback(host)) {
-    std::fprintf(stderr,
-                 "nadine spy: the Foxglove bridge listens on loopback only for now: TLS from the keystore for other\n"
-                 "            addresses is not wired up yet. Reach it with `ssh -L 8765:127.0.0.1:8765 robot`.\n");
-    return 2;
-  }
-  const int port = std::stoi(a.get("--port", "8765"));
-  if (port < 0 || port > 65535) {
-    std::fprintf(stderr, "nadine spy: --port must be 0..65535\n");
-    return 2;
-  }
+int cmd_foxglove(const Args& a, spy::CycloneBus& bus, const ListenAddress& listen) {
   const std::vector<std::string> topics = chosen_topics(a, true);
   const std::vector<spy::ChannelSpec> specs = spy::channels_for(topics);
   std::vector<spy::FoxgloveChannel> channels;
@@ -451,8 +573,16 @@ int cmd_foxglove(const Args& a, spy::CycloneBus& bus) {
     channel_of_topic[c.topic] = static_cast<std::uint32_t>(i + 1);
   }
   spy::FoxgloveServerOptions options;
-  options.host = host;
-  options.port = static_cast<std::uint16_t>(port);
+  options.host = listen.host;
+  options.port = static_cast<std::uint16_t>(listen.port);
+  // With a keystore: wss:// with the spy's certificate, and only clients with a certificate of the
+  // robot's identity CA (mutual TLS, as every gRPC server): the bridge shows faces and voices.
+  const auto identity = spy::spy_identity();
+  if (identity) {
+    options.tls_certificate_file = identity->certificate.string();
+    options.tls_private_key_file = identity->private_key.string();
+    options.tls_client_ca_file = identity->identity_ca.string();
+  }
   std::string error;
   auto server = spy::FoxgloveServer::start(options, channels, error);
   if (!server) {
@@ -484,16 +614,21 @@ int cmd_foxglove(const Args& a, spy::CycloneBus& bus) {
         views ? spy::Delivery::kBoth : spy::Delivery::kCdr);
     if (!status) std::fprintf(stderr, "nadine spy: %s\n", status.error().message.c_str());
   });
-  std::printf("foxglove bridge on ws://%s:%u (%zu channels); open it in Foxglove: Open connection → Foxglove WebSocket\n",
-              host.c_str(), server->port(), channels.size());
+  ListenAddress bound = listen;
+  bound.port = server->port();
+  std::printf("foxglove bridge on %s://%s (%zu channels); open it in Foxglove: Open connection → Foxglove WebSocket\n",
+              server->tls() ? "wss" : "ws", bound.text().c_str(), channels.size());
+  if (identity)
+    std::printf("TLS: identity %s; clients need a certificate of the keystore's identity CA (%s)\n", identity->name.c_str(),
+                identity->identity_ca.string().c_str());
   std::fflush(stdout);
   run_until_stopped(a, [] {});
   bus.stop_reading();
   server->stop();
   const auto stats = server->stats();
-  std::fprintf(stderr, "served %llu clients, %llu frames sent, %llu dropped (slow clients)\n",
-               static_cast<unsigned long long>(stats.clients), static_cast<unsigned long long>(stats.frames_sent),
-               static_cast<unsigned long long>(stats.frames_dropped));
+  std::fprintf(stderr, "served %llu clients (%llu refused), %llu frames sent, %llu dropped (slow clients)\n",
+               static_cast<unsigned long long>(stats.clients), static_cast<unsigned long long>(stats.refused),
+               static_cast<unsigned long long>(stats.frames_sent), static_cast<unsigned long long>(stats.frames_dropped));
   return 0;
 }
 
@@ -506,6 +641,10 @@ int main(int argc, char** argv) {
     const Args a = parse(argc, argv);
     if (a.command.empty() || a.command == "help" || a.has("--help")) return usage();
     if (a.command == "info") return cmd_info(a);
+    // The keystore of this process (DDS Security for the spy's participant, wss:// for the bridge).
+    if (a.has("--keystore")) setenv("NADINE_KEYSTORE", a.get("--keystore", "").c_str(), 1);
+    std::optional<ListenAddress> listen;
+    if (a.command == "foxglove" && !(listen = foxglove_listen_or_refuse(a))) return 2;
     const int domain = domain_of(a);
     auto bus = spy::CycloneBus::create(domain);
     if (!bus) {
@@ -516,7 +655,7 @@ int main(int argc, char** argv) {
     if (a.command == "echo") return cmd_echo(a, **bus);
     if (a.command == "hz") return cmd_hz(a, **bus);
     if (a.command == "record") return cmd_record(a, **bus, domain);
-    if (a.command == "foxglove") return cmd_foxglove(a, **bus);
+    if (a.command == "foxglove") return cmd_foxglove(a, **bus, *listen);
     if (a.command == "replay") return cmd_replay(a, **bus);
     return usage();
   } catch (const std::exception& e) {

@@ -13,11 +13,14 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <sstream>
 #include <thread>
 
 #include "nadine/dds/endpoint.h"
 #include "nadine/dds/test_participants.h"
 #include "nadine/recording/mcap.h"
+#include "nadine/security/keystore.h"
+#include "nadine/security_tool/keystore_builder.h"
 #include "nadine/spy/cyclone_bus.h"
 
 namespace ndds = nadine::dds;
@@ -185,6 +188,7 @@ Published publish_scenario(int n) {
   for (int i = 0; i < n; ++i) {
     nadine::FaceArray fa;
     fa.seq(i);
+    fa.stamp(5000 + i);  // the frame's stamp, as vision sets it
     nadine::Face face;
     face.track_id(3);
     face.user_id("u-7");
@@ -205,6 +209,7 @@ Published publish_scenario(int n) {
     nadine::VideoFrame frame;
     frame.camera_id(0);
     frame.seq(i);
+    frame.stamp(5000 + i);
     frame.width(4);
     frame.height(2);
     frame.encoding("jpeg");
@@ -257,9 +262,10 @@ std::map<std::string, std::vector<json>> decoded(const std::string& file,
 }
 
 std::unique_ptr<Process> start_recorder(const std::string& file, const std::string& topics,
-                                        const std::string& log) {
+                                        const std::string& log, const std::string& compression = "zstd") {
   auto rec = std::make_unique<Process>(
-      std::vector<std::string>{bin("nadine-spy"), "record", file, "--domain", domain(), "--topics", topics},
+      std::vector<std::string>{bin("nadine-spy"), "record", file, "--domain", domain(), "--topics", topics,
+                               "--compression", compression},
       log);
   // It says so once its readers exist; the publishers then wait for the match.
   REQUIRE(eventually(
@@ -296,6 +302,7 @@ TEST_CASE(
   const json report = official_report(first);
   const json& ch = report["channels"];
   CHECK(report["library"] == "nadine-recording");
+  CHECK(report["compressions"] == json::array({"zstd"}));
   CHECK(report["streamDone"] == true);
   CHECK(report["dataSectionCrcOk"] == true);
   CHECK(report["indexedMessages"] == report["statistics"]["messageCount"]);
@@ -323,6 +330,13 @@ TEST_CASE(
   CHECK(ch["affect/state"]["first"]["mood"]["octant"] == "Relaxed");
   CHECK(ch["perception/faces/annotations"]["first"]["texts"][0]["text"] == "Sarah · happiness");
   CHECK(ch["sensor/video_frame/compressed"]["first"]["format"] == "jpeg");
+  // An image and the faces found in it share the frame's stamp, which pairs them in Foxglove.
+  const json image_time = ch["sensor/video_frame/compressed"]["first"]["timestamp"];
+  CHECK(image_time["sec"] == 0);
+  CHECK(image_time["nsec"].get<long>() >= 5000);
+  CHECK(image_time["nsec"].get<long>() < 5000 + 12);
+  CHECK(ch["perception/faces/annotations"]["first"]["texts"][0]["timestamp"] == json({{"sec", 0}, {"nsec", 5000}}));
+  CHECK(ch["perception/faces/annotations"]["first"]["points"][0]["timestamp"] == json({{"sec", 0}, {"nsec", 5000}}));
   // Receive time and the writer's source stamp, both kept (Fast DDS stamps on the same clock).
   const auto log_time = std::stoull(ch["perception/utterance"]["firstLogTime"].get<std::string>());
   const auto publish_time = std::stoull(ch["perception/utterance"]["firstPublishTime"].get<std::string>());
@@ -341,10 +355,10 @@ TEST_CASE(
     CHECK(refused.output().find("--force") != std::string::npos);
   }
 
-  // Round trip: replay the recording (faster) while a second recorder listens.
+  // Round trip: replay the recording (faster) while a second recorder listens, in lz4 chunks.
   const std::string second = (scratch() / "second.mcap").string();
   {
-    auto rec = start_recorder(second, kTopics, "record2.log");
+    auto rec = start_recorder(second, kTopics, "record2.log", "lz4");
     Process replay({bin("nadine-spy"), "replay", first, "--domain", domain(), "--rate", "4", "--force",
                     "--wait-ms", "30000"},
                    "replay.log");
@@ -353,7 +367,12 @@ TEST_CASE(
     CHECK(replay.output().find("0 refused") != std::string::npos);
     REQUIRE(rec->stop() == 0);
   }
-  official_report(second);
+  // @mcap/core reads the lz4 chunks with @mcap/support's decompress handler (@foxglove/wasm-lz4).
+  const json lz4_report = official_report(second);
+  CHECK(lz4_report["compressions"] == json::array({"lz4"}));
+  CHECK(lz4_report["streamedMessages"] == lz4_report["statistics"]["messageCount"]);
+  CHECK(lz4_report["channels"]["perception/utterance"]["count"] == published.utterances);
+  CHECK(lz4_report["channels"]["perception/utterance"]["first"]["text"] == "hello robot, line 0");
   const auto before = decoded(first, kReliable);
   const auto after = decoded(second, kReliable);
   for (const auto& topic : kReliable) {
@@ -369,6 +388,14 @@ TEST_CASE(
   CHECK(text.find("perception/utterance") != std::string::npos);
   CHECK(std::regex_search(text, std::regex("perception/utterance\\s+12\\s+cdr")));
   CHECK(text.find("verify:    data section and chunk CRCs match") != std::string::npos);
+  CHECK(text.find("compression: lz4") != std::string::npos);
+
+  // A compression the spy does not write is refused before anything is recorded.
+  Process bad({bin("nadine-spy"), "record", (scratch() / "bad.mcap").string(), "--domain", domain(),
+               "--compression", "gzip"},
+              "bad_compression.log");
+  CHECK(bad.wait() == 2);
+  CHECK(bad.output().find("--compression is zstd, lz4 or none, not gzip") != std::string::npos);
 }
 
 TEST_CASE(
@@ -439,4 +466,116 @@ TEST_CASE(
   CHECK(feelings == 3);
   CHECK(out.find("\"done\":true") != std::string::npos);
   CHECK(bridge.stop() == 0);
+}
+
+TEST_CASE(
+    "with a keystore the bridge serves wss:// to clients of the robot's CA; plaintext off loopback is refused") {
+  require_npm_clients();
+  // Plaintext stays on this host: a non-loopback address without a keystore never listens.
+  for (const auto& flags : std::vector<std::vector<std::string>>{{"--listen", "0.0.0.0:0"}, {"--host", "10.1.2.3"}}) {
+    std::vector<std::string> argv{bin("nadine-spy"), "foxglove", "--domain", domain()};
+    argv.insert(argv.end(), flags.begin(), flags.end());
+    Process refused(argv, "foxglove_refused.log");
+    CHECK(refused.wait() == 2);
+    INFO(refused.output());
+    CHECK(refused.output().find(flags[0] + " " + (flags[0] == "--host" ? flags[1] : std::string("0.0.0.0:0")) +
+                                " is not a loopback address") != std::string::npos);
+    CHECK(refused.output().find("--keystore") != std::string::npos);
+  }
+
+  // A keystore of the robot: the spy's own identity, a "robot" that may say and feel, a viewer.
+  const fs::path keystore = scratch() / "keystore";
+  nadine::security_tool::IssueOptions issue;
+  issue.days = 2;
+  REQUIRE(nadine::security_tool::init_keystore(keystore, issue));
+  REQUIRE(nadine::security_tool::add_identity(
+      keystore, "foxglove-test-robot",
+      nadine::security_tool::Grants{{"perception/utterance", "affect/state"}, {}}, issue));
+  REQUIRE(nadine::security_tool::add_identity(keystore, "foxglove-viewer", std::nullopt, issue));
+  const fs::path other = scratch() / "other-keystore";  // another robot's CA
+  REQUIRE(nadine::security_tool::init_keystore(other, issue));
+
+  Process bridge({bin("nadine-spy"), "foxglove", "--domain", domain(), "--keystore", keystore.string(), "--listen",
+                  "127.0.0.1:0"},
+                 "bridge_tls.log");
+  std::smatch port;
+  REQUIRE(eventually([&] {
+    const std::string out = bridge.output();
+    return std::regex_search(out, port, std::regex("wss://127\\.0\\.0\\.1:(\\d+)")) || bridge.poll().has_value();
+  }));
+  INFO(bridge.output());
+  REQUIRE_FALSE(bridge.poll().has_value());
+  CHECK(bridge.output().find("TLS: identity nadine-spy") != std::string::npos);
+  const std::string url = "wss://127.0.0.1:" + port[1].str();
+  const auto viewer = nadine::security::identity_files(keystore, "foxglove-viewer", false, "test");
+
+  // Without a client certificate, or with another CA's, no connection opens.
+  auto run_client = [&](const std::string& ca, const std::string& cert, const std::string& key,
+                        const std::string& log) {
+    setenv("NADINE_WS_CA", ca.c_str(), 1);
+    if (cert.empty()) unsetenv("NADINE_WS_CERT"); else setenv("NADINE_WS_CERT", cert.c_str(), 1);
+    if (key.empty()) unsetenv("NADINE_WS_KEY"); else setenv("NADINE_WS_KEY", key.c_str(), 1);
+    auto p = std::make_unique<Process>(
+        std::vector<std::string>{"node", script("ws_client.cjs"), url, "perception/utterance,affect/state", "3"}, log);
+    unsetenv("NADINE_WS_CA");
+    unsetenv("NADINE_WS_CERT");
+    unsetenv("NADINE_WS_KEY");
+    return p;
+  };
+  {
+    auto anonymous = run_client(viewer.identity_ca.string(), "", "", "wss_anonymous.log");
+    CHECK(anonymous->wait() == 1);
+    CHECK(anonymous->output().find("serverInfo") == std::string::npos);
+    const auto stranger = nadine::security::identity_files(other, "operator", true, "test");
+    auto foreign = run_client(viewer.identity_ca.string(), stranger.certificate.string(),
+                              stranger.private_key.string(), "wss_foreign.log");
+    CHECK(foreign->wait() == 1);
+    CHECK(foreign->output().find("serverInfo") == std::string::npos);
+    // A client that does not trust the spy's certificate (another CA) refuses the server.
+    auto distrustful = run_client(stranger.identity_ca.string(), stranger.certificate.string(),
+                                  stranger.private_key.string(), "wss_distrustful.log");
+    CHECK(distrustful->wait() == 1);
+    CHECK(distrustful->output().find("serverInfo") == std::string::npos);
+  }
+
+  // The viewer: the keystore's CA for the server, its own certificate for itself.
+  auto client = run_client(viewer.identity_ca.string(), viewer.certificate.string(), viewer.private_key.string(),
+                           "wss_client.log");
+  // The "robot" is secured too (DDS Security): the spy reads it as its read-only identity.
+  auto robot = ndds::Participant::create(ndds::testing::test_domain(), "foxglove-test-robot",
+                                         nadine::security::identity_files(keystore, "foxglove-test-robot", true, "test"))
+                   .value();
+  auto talk = ndds::Publisher<nadine::Utterance>::create(robot, ndds::topics::kUtterance).value();
+  auto mood = ndds::Publisher<nadine::AffectState>::create(robot, ndds::topics::kAffectState).value();
+  int i = 0;
+  REQUIRE(eventually(
+      [&] {
+        if (client->poll().has_value()) return true;
+        talk->write(utterance(i));
+        mood->write(affect(i));
+        ++i;
+        std::this_thread::sleep_for(30ms);
+        return false;
+      },
+      90s));
+  const std::string out = client->output();
+  INFO(out);
+  REQUIRE(client->wait() == 0);
+  int utterances = 0, feelings = 0;
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    const json j = json::parse(line, nullptr, false);
+    if (!j.is_object() || !j.contains("topic")) continue;
+    if (j["topic"] == "perception/utterance") {
+      ++utterances;
+      CHECK(j["message"]["text"].get<std::string>().rfind("hello robot, line ", 0) == 0);
+    } else if (j["topic"] == "affect/state") {
+      ++feelings;
+      CHECK(j["message"]["mood"]["octant"] == "Relaxed");
+    }
+  }
+  CHECK(utterances == 3);
+  CHECK(feelings == 3);
+  CHECK(bridge.stop() == 0);
+  CHECK(bridge.output().find("(3 refused)") != std::string::npos);
 }

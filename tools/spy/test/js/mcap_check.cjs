@@ -63,6 +63,7 @@ async function main() {
       }
     : null;
   report.chunkIndexes = reader.chunkIndexes.length;
+  report.compressions = [...new Set(reader.chunkIndexes.map((c) => c.compression || "none"))].sort();
 
   let previous = -1n;
   let indexed = 0;

@@ -5,6 +5,9 @@
 // topic it unsubscribes, prints {"done": true, ...} and exits 0. Status errors from the server
 // are printed as {"status": ...}; a schema that does not parse or a message that does not decode
 // ends the client with exit 1.
+// For wss:// URLs, NADINE_WS_CA names the CA file the server's certificate must chain to (and its
+// address must be in the certificate), NADINE_WS_CERT and NADINE_WS_KEY the client's certificate.
+const fs = require("node:fs");
 const npm = require("./npm_modules.cjs");
 const { FoxgloveClient } = npm("@foxglove/ws-protocol");
 const WebSocket = npm("ws");
@@ -14,7 +17,12 @@ const { MessageReader } = npm("@foxglove/omgidl-serialization");
 const [url, topicList, countText] = process.argv.slice(2);
 const topics = topicList.split(",");
 const wanted = Number(countText);
-const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]);
+const tls = {};
+if (process.env.NADINE_WS_CA) tls.ca = fs.readFileSync(process.env.NADINE_WS_CA);
+if (process.env.NADINE_WS_CERT) tls.cert = fs.readFileSync(process.env.NADINE_WS_CERT);
+if (process.env.NADINE_WS_KEY) tls.key = fs.readFileSync(process.env.NADINE_WS_KEY);
+tls.rejectUnauthorized = true;  // the default, said out loud: the server's certificate is checked
+const ws = new WebSocket(url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL], tls);
 const client = new FoxgloveClient({ ws });
 const bySubscription = new Map();  // subscription id -> {topic, decode}
 const counts = Object.fromEntries(topics.map((t) => [t, 0]));
