@@ -1,33 +1,35 @@
-// OpenAI-compatible /v1/embeddings over libcurl: batched, retried, the key never logged.
-#include <curl/curl.h>
-
+// OpenAI-compatible /v1/embeddings over libs/http: batched, retried with the project's back-off
+// (and the server's Retry-After), the key never logged. Waiting goes through an http::Sleeper, so
+// tests never sleep.
 #include <algorithm>
-#include <chrono>
 #include <cstdlib>
+#include <mutex>
 #include <nlohmann/json.hpp>
-#include <thread>
+#include <random>
 
+#include "nadine/common/clock.h"
 #include "nadine/common/log.h"
 #include "nadine/memory/embedder.h"
 
 namespace nadine::memory {
 namespace {
 
-std::size_t write_body(char* data, std::size_t size, std::size_t count, void* user) {
-  static_cast<std::string*>(user)->append(data, size * count);
-  return size * count;
-}
-
-struct HttpReply {
-  long status = 0;
-  std::string body;
+// What a failed attempt leaves: the error, whether another attempt may succeed, and how long the
+// server asked us to wait.
+struct Failure {
+  Error error;
+  bool retryable = false;
+  std::optional<Nanos> advised_delay;
 };
 
 class OpenAiEmbedder final : public Embedder {
  public:
-  explicit OpenAiEmbedder(OpenAiEmbedderOptions options) : options_(std::move(options)) {
+  explicit OpenAiEmbedder(OpenAiEmbedderOptions options)
+      : options_(std::move(options)), jitter_(options_.jitter_seed) {
     while (!options_.base_url.empty() && options_.base_url.back() == '/') options_.base_url.pop_back();
     id_ = "openai-compat;url=" + options_.base_url + ";model=" + options_.model + ";dim=" + std::to_string(options_.dim);
+    sleeper_ = options_.sleeper != nullptr ? options_.sleeper : &http::RealSleeper::instance();
+    transport_ = options_.transport ? options_.transport : http::make_curl_transport();
   }
 
   const std::string& id() const override { return id_; }
@@ -43,9 +45,9 @@ class OpenAiEmbedder final : public Embedder {
       // The API refuses empty strings.
       for (std::size_t i = start; i < end; ++i) input.push_back(texts[i].empty() ? std::string(" ") : texts[i]);
       if (options_.send_dimensions) request["dimensions"] = options_.dim;
-      auto batch = post_with_retries(request.dump());
-      if (!batch) return batch.error();
-      auto vectors = parse_embeddings_response(batch->body, options_.dim, end - start);
+      auto body = post_with_retries(request.dump());
+      if (!body) return body.error();
+      auto vectors = parse_embeddings_response(*body, options_.dim, end - start);
       if (!vectors) return vectors.error();
       for (auto& v : *vectors) out.push_back(std::move(v));
     }
@@ -53,65 +55,68 @@ class OpenAiEmbedder final : public Embedder {
   }
 
  private:
-  Result<HttpReply> post_with_retries(const std::string& body) const {
-    Error last{ErrorCode::kUnavailable, "no attempt made"};
-    for (int attempt = 1; attempt <= options_.max_attempts; ++attempt) {
-      auto reply = post(body);
-      if (reply && reply->status == 200) return reply;
-      if (reply) {
-        std::string message = reply->body.substr(0, 300);
-        try {
-          auto j = nlohmann::json::parse(reply->body);
-          if (j.contains("error") && j["error"].is_object() && j["error"].contains("message"))
-            message = j["error"]["message"].get<std::string>();
-        } catch (const std::exception&) {
-        }
-        const bool retryable = reply->status == 429 || reply->status >= 500;
-        last = make_error(reply->status == 429 || reply->status >= 500 ? ErrorCode::kUnavailable : ErrorCode::kRejected,
-                          "embeddings HTTP " + std::to_string(reply->status) + ": " + message);
-        if (!retryable) return last;
-      } else {
-        last = reply.error();
-      }
-      if (attempt < options_.max_attempts) {
-        log::warn("embeddings request failed (attempt {}/{}): {}", attempt, options_.max_attempts, last.message);
-        std::this_thread::sleep_for(std::chrono::milliseconds(options_.retry_backoff_ms * attempt));
-      }
+  Result<std::string> post_with_retries(const std::string& body) const {
+    http::RetryPolicy policy;
+    policy.max_retries = options_.max_attempts - 1;
+    policy.initial_delay = millis(options_.retry_backoff_ms);
+    const CancelToken never;
+    for (int retries = 0;; ++retries) {
+      std::string reply;
+      Failure failure;
+      if (post(body, reply, failure)) return reply;
+      if (!failure.retryable || retries >= policy.max_retries) return failure.error;
+      const Nanos backoff = http::backoff_delay(retries, policy, next_jitter());
+      const Nanos delay = failure.advised_delay ? std::max(*failure.advised_delay, backoff) : backoff;
+      log::warn("embeddings request failed (attempt {}/{}), again in {:.0f} ms: {}", retries + 1, options_.max_attempts,
+                to_millis(delay), failure.error.message);
+      if (!sleeper_->sleep_for(delay, never)) return failure.error;
     }
-    return last;
   }
 
-  Result<HttpReply> post(const std::string& body) const {
-    CURL* curl = curl_easy_init();
-    if (!curl) return make_error(ErrorCode::kInternal, "curl_easy_init failed");
-    HttpReply reply;
-    const std::string url = options_.base_url + "/v1/embeddings";
-    curl_slist* headers = curl_slist_append(nullptr, "Content-Type: application/json");
-    if (!options_.api_key.empty()) {
-      const std::string auth = "Authorization: Bearer " + options_.api_key;
-      headers = curl_slist_append(headers, auth.c_str());
+  // One attempt: true with the body of a 200, else false with what went wrong.
+  bool post(const std::string& body, std::string& reply, Failure& failure) const {
+    http::Request request;
+    request.method = "POST";
+    request.url = options_.base_url + "/v1/embeddings";
+    request.headers.emplace_back("Content-Type", "application/json");
+    if (!options_.api_key.empty()) request.headers.emplace_back("Authorization", "Bearer " + options_.api_key);
+    request.body = body;
+    request.total_timeout = millis(options_.timeout_ms);
+    request.connect_timeout = std::min(request.total_timeout, millis(2000));
+    auto response = transport_->send(request);
+    if (!response) {
+      const ErrorCode code = response.error().code;
+      failure.error = make_error(code, "embeddings request to " + request.url + " failed: " + response.error().message);
+      failure.retryable = code == ErrorCode::kUnavailable || code == ErrorCode::kTimeout;
+      return false;
     }
-    curl_easy_setopt(curl, CURLOPT_URL, url.c_str());
-    curl_easy_setopt(curl, CURLOPT_HTTPHEADER, headers);
-    curl_easy_setopt(curl, CURLOPT_POSTFIELDS, body.c_str());
-    curl_easy_setopt(curl, CURLOPT_POSTFIELDSIZE, static_cast<long>(body.size()));
-    curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, write_body);
-    curl_easy_setopt(curl, CURLOPT_WRITEDATA, &reply.body);
-    curl_easy_setopt(curl, CURLOPT_TIMEOUT_MS, static_cast<long>(options_.timeout_ms));
-    curl_easy_setopt(curl, CURLOPT_NOSIGNAL, 1L);
-    const CURLcode rc = curl_easy_perform(curl);
-    curl_easy_getinfo(curl, CURLINFO_RESPONSE_CODE, &reply.status);
-    curl_slist_free_all(headers);
-    curl_easy_cleanup(curl);
-    if (rc != CURLE_OK) {
-      return make_error(rc == CURLE_OPERATION_TIMEDOUT ? ErrorCode::kTimeout : ErrorCode::kUnavailable,
-                        std::string("embeddings request to ") + url + " failed: " + curl_easy_strerror(rc));
+    if (response->status == 200) {
+      reply = std::move(response->body);
+      return true;
     }
-    return reply;
+    std::string message = response->body.substr(0, 300);
+    const auto j = nlohmann::json::parse(response->body, nullptr, false);
+    if (j.is_object() && j.contains("error") && j["error"].is_object() && j["error"].contains("message") &&
+        j["error"]["message"].is_string())
+      message = j["error"]["message"].get<std::string>();
+    failure.retryable = response->status == 429 || response->status >= 500;
+    failure.error = make_error(failure.retryable ? ErrorCode::kUnavailable : ErrorCode::kRejected,
+                               "embeddings HTTP " + std::to_string(response->status) + ": " + message);
+    failure.advised_delay = http::advised_retry_delay(response->headers, wall_clock_now() / kNanosPerSecond);
+    return false;
+  }
+
+  double next_jitter() const {
+    std::lock_guard lock(jitter_mutex_);
+    return std::uniform_real_distribution<double>(0.0, 1.0)(jitter_);
   }
 
   OpenAiEmbedderOptions options_;
   std::string id_;
+  std::shared_ptr<http::Transport> transport_;
+  http::Sleeper* sleeper_ = nullptr;
+  mutable std::mutex jitter_mutex_;
+  mutable std::mt19937_64 jitter_;
 };
 
 }  // namespace
@@ -170,8 +175,6 @@ Result<std::unique_ptr<Embedder>> make_openai_embedder(OpenAiEmbedderOptions opt
     return make_error(ErrorCode::kInvalidArgument, "embedder batch_size must be in [1, 2048]");
   if (options.max_attempts < 1) options.max_attempts = 1;
   log::register_secret(options.api_key);
-  static const bool curl_ready = curl_global_init(CURL_GLOBAL_DEFAULT) == CURLE_OK;
-  if (!curl_ready) return make_error(ErrorCode::kInternal, "curl_global_init failed");
   return std::unique_ptr<Embedder>(std::make_unique<OpenAiEmbedder>(std::move(options)));
 }
 

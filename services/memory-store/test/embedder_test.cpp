@@ -15,6 +15,25 @@
 #include "nadine/memory/embedder.h"
 
 using namespace nadine::memory;
+using nadine::ManualClock;
+using nadine::Nanos;
+
+namespace {
+// Records each wait and moves a manual clock instead of sleeping.
+class RecordingSleeper final : public nadine::http::Sleeper {
+ public:
+  explicit RecordingSleeper(ManualClock& clock) : clock_(clock) {}
+  bool sleep_for(Nanos duration, const nadine::CancelToken& cancel) override {
+    delays.push_back(duration);
+    clock_.advance(duration);
+    return !cancel.cancelled();
+  }
+  std::vector<Nanos> delays;
+
+ private:
+  ManualClock& clock_;
+};
+}  // namespace
 
 namespace {
 double dot(const Vector& a, const Vector& b) {
@@ -38,6 +57,8 @@ struct FakeEmbeddingsServer {
   std::thread thread;
   std::atomic<int> requests{0};
   std::atomic<int> fail_first{0};
+  std::atomic<int> fail_status{429};
+  std::string retry_after_ms;  // sent with each failure when set (guarded by mu)
   std::string last_auth;
   std::string last_body;
   std::mutex mu;
@@ -52,7 +73,9 @@ struct FakeEmbeddingsServer {
       }
       if (fail_first > 0) {
         --fail_first;
-        res.status = 429;
+        res.status = fail_status;
+        std::lock_guard lock(mu);
+        if (!retry_after_ms.empty()) res.set_header("retry-after-ms", retry_after_ms);
         res.set_content(fixture("openai_error_429_rate_limit_tokens.json"), "application/json");
         return;
       }
@@ -169,4 +192,65 @@ TEST_CASE("openai embedder reports an unreachable server as unavailable", "[embe
   auto v = (*e)->embed({"hello"});
   REQUIRE_FALSE(v.ok());
   CHECK(v.error().code == nadine::ErrorCode::kUnavailable);
+}
+
+TEST_CASE("openai embedder waits between attempts through its sleeper: back-off, then what the server advises",
+          "[embedder]") {
+  FakeEmbeddingsServer server(fixture("openai_embeddings_response_trimmed.json"));
+  ::unsetenv("NADINE_EMBED_URL");
+  ManualClock clock;
+  RecordingSleeper sleeper(clock);
+  OpenAiEmbedderOptions o;
+  o.base_url = "http://127.0.0.1:" + std::to_string(server.port);
+  o.dim = 5;
+  o.max_attempts = 3;
+  o.retry_backoff_ms = 500;
+  o.sleeper = &sleeper;
+  auto e = make_openai_embedder(o).value();
+
+  // Two 503s without advice: the back-off of the first and second retry (0.5 s and 1 s, less up
+  // to a quarter of jitter), never a real sleep.
+  server.fail_status = 503;
+  server.fail_first = 2;
+  REQUIRE(e->embed({"hello", "again"}).ok());
+  CHECK(server.requests == 3);
+  REQUIRE(sleeper.delays.size() == 2);
+  CHECK(sleeper.delays[0] <= nadine::millis(500));
+  CHECK(sleeper.delays[0] >= nadine::millis(375));
+  CHECK(sleeper.delays[1] <= nadine::millis(1000));
+  CHECK(sleeper.delays[1] >= nadine::millis(750));
+
+  // A 429 that says retry-after-ms 2500: that long, not the shorter back-off.
+  sleeper.delays.clear();
+  server.fail_status = 429;
+  {
+    std::lock_guard lock(server.mu);
+    server.retry_after_ms = "2500";
+  }
+  server.fail_first = 1;
+  REQUIRE(e->embed({"hello", "again"}).ok());
+  REQUIRE(sleeper.delays.size() == 1);
+  CHECK(sleeper.delays[0] == nadine::millis(2500));
+
+  // Out of attempts: the last error, after max_attempts - 1 waits.
+  sleeper.delays.clear();
+  {
+    std::lock_guard lock(server.mu);
+    server.retry_after_ms.clear();
+  }
+  server.fail_first = 5;
+  auto failed = e->embed({"hello", "again"});
+  REQUIRE_FALSE(failed.ok());
+  CHECK(failed.error().code == nadine::ErrorCode::kUnavailable);
+  CHECK(failed.error().message.find("HTTP 429") != std::string::npos);
+  CHECK(sleeper.delays.size() == 2);
+
+  // A 400 is not retried at all.
+  sleeper.delays.clear();
+  server.fail_status = 400;
+  server.fail_first = 1;
+  auto refused = e->embed({"hello", "again"});
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().code == nadine::ErrorCode::kRejected);
+  CHECK(sleeper.delays.empty());
 }

@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "nadine/common/result.h"
+#include "nadine/http/retry.h"
+#include "nadine/http/transport.h"
 
 namespace nadine::memory {
 
@@ -45,9 +47,15 @@ struct OpenAiEmbedderOptions {
   bool send_dimensions = false;  // send "dimensions": dim (models that support shortening)
   int batch_size = 64;
   int max_attempts = 3;          // retries on transport errors, 429 and 5xx
-  int timeout_ms = 30000;
-  int retry_backoff_ms = 500;
+  int timeout_ms = 30000;        // per attempt
+  int retry_backoff_ms = 500;    // the first wait; doubled per retry up to 8 s, with jitter. A
+                                 // server's Retry-After / retry-after-ms wins when it says more.
   std::string api_key;           // empty: OPENAI_API_KEY from the environment; never logged
+  // libs/http: the transport (null: the curl one), the waits between attempts (null: real
+  // sleeping; tests move a ManualClock) and the seed of their jitter.
+  std::shared_ptr<http::Transport> transport;
+  http::Sleeper* sleeper = nullptr;
+  std::uint64_t jitter_seed = 0x656d626564ULL;
 };
 Result<std::unique_ptr<Embedder>> make_openai_embedder(OpenAiEmbedderOptions options);
 
