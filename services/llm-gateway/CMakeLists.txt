@@ -18,7 +18,7 @@ nadine_library(nadine_llm
     src/llm_config.cpp
     src/backend_factory.cpp
   DEPS nadine_common nadine_http
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nadine_text nlohmann_json::nlohmann_json)
 
 nadine_unit_test(llm_gateway_test
   SOURCES

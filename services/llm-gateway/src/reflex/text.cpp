@@ -6,11 +6,14 @@
 #include <set>
 #include <sstream>
 
+#include "nadine/text/case.h"
+
 namespace nadine::llm::reflex {
 
+// libs/text's ASCII fold (bytes of UTF-8 sequences kept): what std::tolower did in the C locale,
+// without depending on the process's locale.
 std::string lower(std::string text) {
-  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
-  return text;
+  return text::ascii_lower(text);
 }
 
 std::string trim(const std::string& text) {
@@ -34,13 +37,13 @@ std::string normalise(const std::string& text) {
       out.push_back('\'');
       i += 2;
     } else if (std::isalnum(c) || c == '\'' || c >= 0x80) {
-      out.push_back(static_cast<char>(std::tolower(c)));
+      out.push_back(static_cast<char>(c));  // folded below, all at once
     } else if (out.back() != ' ') {
       out.push_back(' ');
     }
   }
   if (out.back() != ' ') out.push_back(' ');
-  return out;
+  return text::ascii_lower(out);
 }
 
 bool has_any(const std::string& normalised, const std::vector<std::string>& phrases) {
