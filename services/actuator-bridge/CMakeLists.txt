@@ -9,7 +9,7 @@ nadine_library(nadine_actuator
     src/controller_bus.cpp
     src/serial_port.cpp
     src/actuator_bridge.cpp
-  DEPS nadine_servo_protocols nadine_common)
+  DEPS nadine_servo_protocols nadine_realtime nadine_common)
 
 nadine_unit_test(actuator_bridge_test
   SOURCES

@@ -1,5 +1,6 @@
 // actuator-bridge: control/animation_frame + control/estop in, limited joint commands out over
 // serial (Maestro, DYNAMIXEL 2.0, Nadine framed protocol), control/actuator_state out. README.md.
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <thread>
@@ -7,6 +8,7 @@
 #include "actuator_adapter.h"
 #include "nadine/common/log.h"
 #include "nadine/dds/service_node.h"
+#include "nadine/realtime/tick_loop.h"
 
 namespace {
 
@@ -61,31 +63,38 @@ int main(int argc, char** argv) {
     }
     ctx.activate();
 
-    // The loop runs on its own timer: a missing frame never stalls the bus. Late ticks are skipped,
-    // never caught up, so commands never bunch up.
-    using steady = std::chrono::steady_clock;
-    const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / config.tick_hz));
-    const auto state_period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / config.state_hz));
-    auto next = steady::now();
-    auto next_state = next;
-    bool stopping = false;
-    while (true) {
-      if (!stopping && stop_requested()) {
-        log::info("stopping: easing to the safe pose");
-        (void)bridge.deactivate();
-        stopping = true;
-      }
-      const actuator::ActuatorState state = bridge.tick();
-      if (stopping && state.lifecycle != LifecycleState::kActive) break;
-      const auto now = steady::now();
-      if (now >= next_state) {
-        (void)(*adapter)->publish(state);
-        next_state = now + state_period;
-      }
-      next += period;
-      if (next < now) next = now + period;
-      std::this_thread::sleep_until(next);
-    }
+    // The servo loop runs on its own timer (libs/realtime), never on frame arrival: a missing frame
+    // never stalls the bus. Late ticks are skipped, never caught up, so commands never bunch up.
+    // With realtime_priority it runs under SCHED_FIFO (the bridge's lock inherits priority).
+    const Nanos state_period = static_cast<Nanos>(1e9 / config.state_hz);
+    Nanos next_state = 0;
+    std::atomic<bool> stopping{false}, stopped{false};
+    realtime::TickLoop loop(
+        static_cast<Nanos>(1e9 / config.tick_hz),
+        [&](Nanos now) {
+          if (stopped.load()) return;
+          const actuator::ActuatorState state = bridge.tick();
+          if (stopping.load() && state.lifecycle != LifecycleState::kActive) {
+            stopped.store(true);
+            return;
+          }
+          if (now >= next_state) {
+            (void)(*adapter)->publish(state);
+            next_state = now + state_period;
+          }
+        },
+        config.realtime_priority);
+    if (auto s = loop.start(); !s) log::warn("servo loop at normal priority: {}", s.error().message);
+    ctx.spin();  // until SIGINT/SIGTERM
+    log::info("stopping: easing to the safe pose");
+    (void)bridge.deactivate();
+    stopping.store(true);
+    // The ramp ends on its own (deactivate_timeout_ms bounds it inside the bridge); this bound only
+    // keeps a wedged bus from hanging the process.
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::milliseconds(config.deactivate_timeout_ms + 1000);
+    while (!stopped.load() && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    loop.stop();
+    if (!stopped.load()) log::warn("the safe-pose ramp did not finish in time; powering off anyway");
     const actuator::ActuatorState last = bridge.tick();
     (void)(*adapter)->publish(last);
     bridge.shutdown();

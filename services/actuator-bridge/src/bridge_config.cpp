@@ -16,6 +16,7 @@ BridgeConfig read_bridge_config(ConfigNode node) {
   node.get("reconnect_max_ms", c.reconnect_max_ms, 1, 600000);
   node.get("write_timeout_ms", c.write_timeout_ms, 0, 1000);
   node.get("deactivate_timeout_ms", c.deactivate_timeout_ms, 0, 600000);
+  node.get("realtime_priority", c.realtime_priority, 0, 99);
   if (c.safe_after_ms < c.hold_after_ms) node.fail("safe_after_ms", "must not be below hold_after_ms");
   if (c.reconnect_max_ms < c.reconnect_min_ms)
     node.fail("reconnect_max_ms", "must not be below reconnect_min_ms");

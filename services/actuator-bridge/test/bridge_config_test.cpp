@@ -19,6 +19,11 @@ TEST_CASE("Bridge config has the documented defaults and checks its ranges") {
   CHECK(defaults.safe_after_ms == 200);
   CHECK(defaults.hold_after_ms == 60);
   CHECK(defaults.estop_mode == "hold");
+  CHECK(defaults.realtime_priority == 0);  // real-time scheduling is off unless asked for
+  CHECK(read_bridge_config(ConfigNode::parse("actuators: {realtime_priority: 80}").child("actuators")).realtime_priority ==
+        80);
+  CHECK_THROWS_WITH(read_bridge_config(ConfigNode::parse("actuators: {realtime_priority: 120}").child("actuators")),
+                    Catch::Contains("realtime_priority"));
   CHECK_THROWS_WITH(read_bridge_config(ConfigNode::parse("actuators: {estop_mode: brake}").child("actuators")),
                     Catch::Contains("estop_mode"));
   CHECK_THROWS_WITH(read_bridge_config(ConfigNode::parse("actuators: {hold_after_ms: 300, safe_after_ms: 200}")

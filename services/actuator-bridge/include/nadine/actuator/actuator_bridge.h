@@ -6,6 +6,8 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+
+#include "nadine/realtime/pi_mutex.h"
 #include <string>
 #include <vector>
 
@@ -116,7 +118,9 @@ class ActuatorBridge {
   BridgeConfig config_;
   const Clock& clock_;
   LinkFactory link_factory_;
-  mutable std::mutex mutex_;
+  // Priority inheritance: the servo loop may run under SCHED_FIFO while DDS listener threads
+  // (frames, e-stops) hold this lock; a plain mutex would let ordinary threads stall the loop.
+  mutable realtime::PiMutex mutex_;
   MotionSupervisor supervisor_;
   std::vector<Bus> buses_;
   LifecycleState state_ = LifecycleState::kUnconfigured;

@@ -34,6 +34,7 @@ struct BridgeConfig {
   int reconnect_max_ms = 2000;               // back-off ceiling
   int write_timeout_ms = 5;                  // a write that cannot finish in this time is a bus fault
   int deactivate_timeout_ms = 2000;          // longest ramp to the safe pose before the power goes off
+  int realtime_priority = 0;                 // > 0: the servo loop runs under SCHED_FIFO at this priority
 };
 
 BridgeConfig read_bridge_config(ConfigNode node);
