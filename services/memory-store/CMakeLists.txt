@@ -32,7 +32,7 @@ nadine_library(nadine_memory
     src/memory_store.cpp
     src/document_text.cpp
   DEPS nadine_common nadine_http
-  PRIVATE_DEPS ${STEMMER_LIBRARY} hnswlib_headers SQLite::SQLite3 nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE_DEPS nadine_text ${STEMMER_LIBRARY} hnswlib_headers SQLite::SQLite3 nlohmann_json::nlohmann_json Threads::Threads)
 target_include_directories(nadine_memory SYSTEM PRIVATE ${STEMMER_INCLUDE_DIR})
 set_source_files_properties(src/vector_index.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 

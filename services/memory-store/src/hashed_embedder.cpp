@@ -12,6 +12,7 @@
 #include "nadine/memory/sha256.h"
 #include "nadine/memory/text_tokenizer.h"
 #include "nadine/memory/utf8.h"
+#include "nadine/text/hash.h"
 
 namespace nadine::memory {
 namespace {
@@ -76,13 +77,8 @@ inline std::uint64_t splitmix64(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-inline std::uint64_t fnv1a(std::string_view s, std::uint64_t h = 0xcbf29ce484222325ULL) {
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  return h;
-}
+// libs/text's 64-bit FNV-1a: the same constants as always, so the id and every vector stay the same.
+using text::fnv1a64;
 
 enum class FeatureType : char { kUnigram = 'w', kBigram = 'b', kChargram = 'c' };
 
@@ -118,11 +114,11 @@ class HashedEmbedder final : public Embedder {
 
  private:
   std::uint64_t feature_hash(FeatureType type, std::string_view a, std::string_view b = {}) const {
-    std::uint64_t h = fnv1a(std::string_view(reinterpret_cast<const char*>(&type), 1));
-    h = fnv1a(a, h);
+    std::uint64_t h = fnv1a64(std::string_view(reinterpret_cast<const char*>(&type), 1));
+    h = fnv1a64(a, h);
     if (!b.empty()) {
-      h = fnv1a(std::string_view("\x1f", 1), h);
-      h = fnv1a(b, h);
+      h = fnv1a64(std::string_view("\x1f", 1), h);
+      h = fnv1a64(b, h);
     }
     return splitmix64(h ^ options_.seed);
   }
