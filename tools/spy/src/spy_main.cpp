@@ -7,6 +7,7 @@
 #include <ctime>
 #include <functional>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -109,8 +110,11 @@ int usage() {
 // The measurement window of hz and list (--window S); the first second is never counted.
 spy::RateMeterOptions rate_options(const Args& a, double default_window_s) {
   spy::RateMeterOptions o;
-  const double window = std::stod(a.get("--window", std::to_string(default_window_s)));
-  if (!(window > 0) || window > 3600) throw std::invalid_argument("--window must be > 0 and at most 3600 seconds");
+  const std::string text = a.get("--window", std::to_string(default_window_s));
+  char* end = nullptr;
+  const double window = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !(window > 0) || window > 3600)
+    throw std::invalid_argument("--window is seconds, > 0 and at most 3600 (not '" + text + "')");
   o.window = static_cast<Nanos>(window * 1e9);
   return o;
 }
