@@ -116,3 +116,21 @@ function(nadine_dds_test name)
     ENVIRONMENT "${NADINE_TEST_ENV};NADINE_DOMAIN=${_next};NADINE_BIN_DIR=${CMAKE_BINARY_DIR}/bin"
     LABELS "dds;${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT})
 endfunction()
+
+# nadine_dds_test_on_cyclone(NAME): a second ctest of the nadine_dds_test NAME, `NAME_cyclonedds`,
+# that runs the same binary with NADINE_DDS_VENDOR=cyclonedds (its own namespace and domain id).
+# The first keeps the vendor of the environment (Fast DDS unless NADINE_DDS_VENDOR is exported).
+function(nadine_dds_test_on_cyclone name)
+  if(NOT TARGET ${name})
+    return()
+  endif()
+  get_property(_next GLOBAL PROPERTY NADINE_NEXT_TEST_DOMAIN)
+  math(EXPR _after "${_next} + 1")
+  set_property(GLOBAL PROPERTY NADINE_NEXT_TEST_DOMAIN ${_after})
+  get_test_property(${name} TIMEOUT _timeout)
+  get_test_property(${name} LABELS _labels)
+  add_test(NAME ${name}_cyclonedds COMMAND ${NADINE_SOURCE_DIR}/tools/netns.sh $<TARGET_FILE:${name}>)
+  set_tests_properties(${name}_cyclonedds PROPERTIES
+    ENVIRONMENT "${NADINE_TEST_ENV};NADINE_DOMAIN=${_next};NADINE_BIN_DIR=${CMAKE_BINARY_DIR}/bin;NADINE_DDS_VENDOR=cyclonedds"
+    LABELS "${_labels};cyclonedds" TIMEOUT ${_timeout})
+endfunction()

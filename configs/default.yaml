@@ -14,6 +14,7 @@ robot:
 # (loopback-only DDS, plaintext gRPC on 127.0.0.1, as the embedded defaults are).
 dds:
   keystore: ""          # relative paths are taken from the repository root
+  vendor: fastdds       # fastdds | cyclonedds (common/dds/README.md); NADINE_DDS_VENDOR overrides
 
 # What `nadine up` launches (executables in build/bin), in start order. A name that is not built
 # is skipped with a message. An item may be {name, args: [...], restart: true|false}.

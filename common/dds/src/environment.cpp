@@ -1,8 +1,10 @@
 #include "nadine/dds/environment.h"
 
+#include <atomic>
 #include <cstdlib>
 #include <string>
 
+#include "nadine/common/config.h"
 #include "nadine/common/log.h"
 
 #ifndef NADINE_DDS_CONFIG_DIR
@@ -29,6 +31,38 @@ int resolve_domain_id(int configured) {
     log::warn("NADINE_DOMAIN='{}' is not a domain id in [0, 232]; using {}", env, configured);
   }
   return configured;
+}
+
+std::string_view vendor_name(Vendor vendor) { return vendor == Vendor::kCycloneDds ? "cyclonedds" : "fastdds"; }
+
+std::optional<Vendor> parse_vendor(std::string_view text) {
+  if (text == "fastdds") return Vendor::kFastDds;
+  if (text == "cyclonedds") return Vendor::kCycloneDds;
+  return std::nullopt;
+}
+
+namespace {
+// -1: not configured; else the Vendor's value.
+std::atomic<int> g_configured_vendor{-1};
+}  // namespace
+
+Vendor process_vendor() {
+  if (const char* env = std::getenv("NADINE_DDS_VENDOR"); env != nullptr && *env != '\0') {
+    const auto vendor = parse_vendor(env);
+    if (!vendor) {
+      throw ConfigError(std::string("NADINE_DDS_VENDOR=") + env + ": not a DDS vendor (fastdds or cyclonedds)");
+    }
+    return *vendor;
+  }
+  const int configured = g_configured_vendor.load();
+  return configured < 0 ? kDefaultVendor : static_cast<Vendor>(configured);
+}
+
+void configure_vendor(const std::string& value, const std::string& key) {
+  if (value.empty()) return;
+  const auto vendor = parse_vendor(value);
+  if (!vendor) throw ConfigError(key + ": '" + value + "' is not a DDS vendor (fastdds or cyclonedds)");
+  g_configured_vendor.store(static_cast<int>(*vendor));
 }
 
 }  // namespace nadine::dds

@@ -7,6 +7,8 @@
 
 #include "nadine/common/config.h"
 #include "nadine/common/log.h"
+// Cyclone last: its headers define PID_* macros that break Fast DDS's enums.
+#include "cyclone/cyclone_backend.h"
 
 
 namespace nadine::dds {
@@ -47,7 +49,25 @@ Result<std::shared_ptr<Participant>> Participant::create(int domain_id, const st
 
 Result<std::shared_ptr<Participant>> Participant::create(int domain_id, const std::string& name,
                                                          const std::optional<security::IdentityFiles>& identity) {
+  return create(domain_id, name, identity, process_vendor());
+}
+
+Result<std::shared_ptr<Participant>> Participant::create(int domain_id, const std::string& name,
+                                                         const std::optional<security::IdentityFiles>& identity,
+                                                         Vendor vendor) {
   use_loopback_profiles_by_default();
+  if (vendor == Vendor::kCycloneDds) {
+    auto entity = cyclone::ParticipantEntity::create(domain_id, name, identity);  // throws when security fails
+    if (!entity) return entity.error();
+    std::shared_ptr<Participant> self(new Participant());
+    self->domain_id_ = domain_id;
+    self->name_ = name;
+    self->identity_ = identity ? identity->name : "";
+    self->vendor_ = Vendor::kCycloneDds;
+    self->cyclone_ = std::move(entity).value();
+    if (identity) log::info("DDS Security on (Cyclone DDS): identity '{}' from {}", identity->name, identity->keystore.string());
+    return self;
+  }
   auto* factory = DomainParticipantFactory::get_instance();
   // load_profiles() before reading the default QoS, or the XML profile is ignored (toolchain P8).
   factory->load_profiles();
@@ -80,7 +100,10 @@ Result<std::shared_ptr<Participant>> Participant::create(int domain_id, const st
   return self;
 }
 
+Participant::Participant() = default;
+
 Participant::~Participant() {
+  cyclone_.reset();
   if (participant_ == nullptr) return;
   participant_->delete_contained_entities();
   DomainParticipantFactory::get_instance()->delete_participant(participant_);

@@ -137,7 +137,13 @@ int run_service(int argc, char** argv, const std::string& service, const std::fu
     ConfigNode dds_section = root.child("dds");
     std::string keystore;
     dds_section.get("keystore", keystore);
+    // dds.vendor picks the middleware (NADINE_DDS_VENDOR, when set, wins: a test or `nadine up`
+    // splitting a mesh sets it per process).
+    std::string vendor(vendor_name(kDefaultVendor));
+    dds_section.get_choice("vendor", vendor, {"fastdds", "cyclonedds"});
     dds_section.finish();
+    configure_vendor(vendor, "dds.vendor");
+    process_vendor();  // a NADINE_DDS_VENDOR naming no vendor is a ConfigError here, before any DDS call
     security::configure_process(keystore, path, service);
     const int domain = args.domain ? *args.domain : resolve_domain_id(robot.domain);
     log::info("starting: config {}, domain {}, pid {}", path, domain, ::getpid());

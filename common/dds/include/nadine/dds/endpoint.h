@@ -1,6 +1,8 @@
 #pragma once
 // Typed DDS writers and readers over the topic table. The untyped work lives in WriterBase and
-// ReaderBase (endpoint.cpp); the templates only add the type.
+// ReaderBase (endpoint.cpp); the templates only add the type. The participant's vendor decides
+// which middleware carries them: Fast DDS entities, or Cyclone DDS entities (src/cyclone/) that
+// carry the same fastddsgen types' bytes.
 //
 //   auto participant = Participant::create(domain, "affect-engine").value();
 //   auto pub = Publisher<nadine::AffectState>::create(participant, topics::kAffectState).value();
@@ -29,6 +31,21 @@
 
 namespace nadine::dds {
 
+namespace cyclone {
+class WriterEntity;
+class ReaderEntity;
+}  // namespace cyclone
+
+// What a reader's drain takes samples from, one at a time, whatever the vendor.
+class SampleSource {
+ public:
+  enum class Taken { kValid, kInvalid, kNone };  // kInvalid: a dispose or unregister, no data
+  virtual Taken take_next(void* sample) = 0;
+
+ protected:
+  ~SampleSource() = default;
+};
+
 class WriterBase : private eprosima::fastdds::dds::DataWriterListener {
  public:
   ~WriterBase() override;
@@ -40,13 +57,20 @@ class WriterBase : private eprosima::fastdds::dds::DataWriterListener {
   void assert_liveliness();
 
  protected:
-  WriterBase() = default;
+  WriterBase();
   Status init(std::shared_ptr<Participant> participant, const TopicSpec& spec,
               eprosima::fastdds::dds::TypeSupport type);
   bool write_raw(void* sample);
   bool dispose_raw(void* sample);
 
  private:
+  friend class cyclone::WriterEntity;
+  // What either vendor's listener reports, counted and logged alike.
+  void handle_matched(int current_count);
+  void handle_incompatible_qos(int policy_id, int total_count);
+  void handle_deadline_missed(int total_count);
+  void handle_liveliness_lost(int total_count);
+
   void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
                               const eprosima::fastdds::dds::PublicationMatchedStatus& status) override;
   void on_offered_incompatible_qos(eprosima::fastdds::dds::DataWriter*,
@@ -59,6 +83,7 @@ class WriterBase : private eprosima::fastdds::dds::DataWriterListener {
   std::shared_ptr<Participant> participant_;
   const TopicSpec* spec_ = nullptr;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  std::unique_ptr<cyclone::WriterEntity> cyclone_;
   mutable std::mutex mutex_;
   mutable std::condition_variable matched_changed_;
   int matched_ = 0;
@@ -95,17 +120,24 @@ class ReaderBase : private eprosima::fastdds::dds::DataReaderListener {
   void on_liveliness(std::function<void(int alive, int not_alive)> callback);
 
  protected:
-  ReaderBase() = default;
+  ReaderBase();
   Status init(std::shared_ptr<Participant> participant, const TopicSpec& spec,
               eprosima::fastdds::dds::TypeSupport type);
   // Detaches the listener; the typed destructor calls it before its members go away.
   void shutdown();
-  // Takes every waiting sample from `reader`. It may run before create_datareader() has returned
-  // (transient-local data is delivered at once), so it uses the reader it is given.
-  virtual void drain(eprosima::fastdds::dds::DataReader* reader) = 0;
+  // Takes every waiting sample from `source`. It may run before the reader's creation has returned
+  // (transient-local data is delivered at once), so the source wraps the reader the middleware names.
+  virtual void drain(SampleSource& source) = 0;
 
  private:
-  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override { drain(reader); }
+  friend class cyclone::ReaderEntity;
+  void handle_matched(int current_count);
+  void handle_incompatible_qos(int policy_id, int total_count);
+  void handle_deadline_missed(int total_count);
+  void handle_liveliness_changed(int alive_count, int not_alive_count);
+  void handle_sample_lost(int total_count);
+
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override;
   void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
                                const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override;
   void on_requested_incompatible_qos(eprosima::fastdds::dds::DataReader*,
@@ -120,6 +152,7 @@ class ReaderBase : private eprosima::fastdds::dds::DataReaderListener {
   std::shared_ptr<Participant> participant_;
   const TopicSpec* spec_ = nullptr;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::unique_ptr<cyclone::ReaderEntity> cyclone_;
   mutable std::mutex mutex_;
   mutable std::condition_variable matched_changed_;
   int matched_ = 0;
@@ -173,11 +206,12 @@ class Subscriber final : public ReaderBase {
 
  private:
   Subscriber() = default;
-  void drain(eprosima::fastdds::dds::DataReader* reader) override {
+  void drain(SampleSource& source) override {
     T sample;
-    eprosima::fastdds::dds::SampleInfo info;
-    while (reader->take_next_sample(&sample, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
+    while (true) {
+      const SampleSource::Taken taken = source.take_next(&sample);
+      if (taken == SampleSource::Taken::kNone) break;
+      if (taken == SampleSource::Taken::kInvalid) continue;
       if (callback_) {
         callback_(sample);
       } else {

@@ -1,5 +1,8 @@
 #pragma once
 // Vendor-neutral DDS set-up every binary shares (Fast DDS services and the Cyclone spy alike).
+#include <optional>
+#include <string>
+#include <string_view>
 
 namespace nadine::dds {
 
@@ -10,5 +13,23 @@ void use_loopback_profiles_by_default();
 
 // The domain id: NADINE_DOMAIN if set and valid, else `configured` (the robot config's robot.domain).
 int resolve_domain_id(int configured);
+
+// The DDS implementation under nadine::dds. Both carry the same XCDR1 bytes, so a mesh may mix them.
+enum class Vendor { kFastDds, kCycloneDds };
+
+inline constexpr Vendor kDefaultVendor = Vendor::kFastDds;
+
+// "fastdds" / "cyclonedds", as NADINE_DDS_VENDOR and dds.vendor spell them.
+std::string_view vendor_name(Vendor vendor);
+// nullopt for anything else.
+std::optional<Vendor> parse_vendor(std::string_view text);
+
+// The process's vendor: NADINE_DDS_VENDOR if set, else what configure_vendor() recorded (the robot
+// config's dds.vendor), else kDefaultVendor. A NADINE_DDS_VENDOR that names no vendor throws
+// ConfigError naming the variable: a typo must not silently run the other middleware.
+Vendor process_vendor();
+// Records dds.vendor from the robot config ("" keeps the default); run_service calls it.
+// Throws ConfigError naming `key` for an unknown vendor.
+void configure_vendor(const std::string& value, const std::string& key = "dds.vendor");
 
 }  // namespace nadine::dds

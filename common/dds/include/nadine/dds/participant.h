@@ -1,6 +1,8 @@
 #pragma once
-// One Fast DDS participant per process, loopback-only unless the caller exported a profile.
-// Adapters are the only code that includes this header (it pulls in Fast DDS).
+// One DDS participant per process, loopback-only unless the caller exported a profile. Its vendor
+// (Fast DDS or Cyclone DDS) is the process's: NADINE_DDS_VENDOR, else dds.vendor, else Fast DDS
+// (nadine/dds/environment.h). Adapters are the only code that includes this header (it pulls in
+// Fast DDS, whose generated types both vendors carry).
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
@@ -21,6 +23,10 @@
 
 namespace nadine::dds {
 
+namespace cyclone {
+class ParticipantEntity;
+}  // namespace cyclone
+
 // Counters of the events DDS reports only to listeners; logged as they happen.
 struct DdsEventCounters {
   std::atomic<std::uint64_t> incompatible_qos{0};
@@ -38,6 +44,10 @@ class Participant {
   // Explicit security: `identity` set = secured as that identity, nullopt = plain (tests, benchmarks).
   static Result<std::shared_ptr<Participant>> create(int domain_id, const std::string& name,
                                                      const std::optional<security::IdentityFiles>& identity);
+  // Explicit vendor too (interoperability tests and benchmarks put both in one process).
+  static Result<std::shared_ptr<Participant>> create(int domain_id, const std::string& name,
+                                                     const std::optional<security::IdentityFiles>& identity,
+                                                     Vendor vendor);
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;
@@ -46,19 +56,25 @@ class Participant {
   const std::string& name() const { return name_; }
   // The DDS Security identity ("" when the participant is not secured).
   const std::string& identity() const { return identity_; }
+  Vendor vendor() const { return vendor_; }
+  // The Fast DDS entities; nullptr on a Cyclone participant.
   eprosima::fastdds::dds::DomainParticipant* raw() { return participant_; }
   eprosima::fastdds::dds::Publisher* publisher() { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() { return subscriber_; }
   DdsEventCounters& counters() { return counters_; }
 
-  // The topic of `spec`, created once per participant with its type registered.
+  // The topic of `spec`, created once per participant with its type registered (Fast DDS).
   Result<eprosima::fastdds::dds::Topic*> topic(const TopicSpec& spec, eprosima::fastdds::dds::TypeSupport type);
+  // The Cyclone side of a Cyclone participant; nullptr on a Fast DDS one.
+  cyclone::ParticipantEntity* cyclone() { return cyclone_.get(); }
 
  private:
-  Participant() = default;
+  Participant();
   int domain_id_ = 0;
   std::string name_;
   std::string identity_;
+  Vendor vendor_ = Vendor::kFastDds;
+  std::unique_ptr<cyclone::ParticipantEntity> cyclone_;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
