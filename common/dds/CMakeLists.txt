@@ -27,5 +27,10 @@ nadine_dds_test(dds_test
   DEPS nadine_dds nadine_dds_testing)
 nadine_dds_test_on_cyclone(dds_test)
 
+# A Fast DDS and a Cyclone DDS participant in one process: every type, keys, history, each way.
+nadine_dds_test(dds_vendor_interop_test
+  SOURCES test/vendor_interop_test.cpp
+  DEPS nadine_dds nadine_dds_testing)
+
 # The topic table's access rows against the publishers/subscribers the sources create.
 nadine_unit_test(topic_access_test SOURCES test/topic_access_test.cpp DEPS nadine_topics)

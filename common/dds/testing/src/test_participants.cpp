@@ -21,11 +21,13 @@ int test_domain() {
   return env ? std::atoi(env) : 17;
 }
 
-std::shared_ptr<Participant> participant(const std::string& slot) {
+std::shared_ptr<Participant> participant(const std::string& slot) { return participant(slot, process_vendor()); }
+
+std::shared_ptr<Participant> participant(const std::string& slot, Vendor vendor) {
   std::lock_guard lock(g_mutex);
-  auto& p = pool()[slot];
+  auto& p = pool()[slot + "@" + std::string(vendor_name(vendor))];
   if (!p) {
-    auto created = Participant::create(test_domain(), "test-" + slot);
+    auto created = Participant::create(test_domain(), "test-" + slot, security::active_identity("test-" + slot, true), vendor);
     if (!created) FAIL("cannot create participant: " << created.error().message);
     p = created.value();
   }
