@@ -1,15 +1,22 @@
-// nadine bench dds: round-trip latency through the project's Fast DDS wrapper on loopback, beside
-// Cyclone's ddsperf measured in the same run on the same machine with the loopback configuration.
+// nadine bench dds: round-trip latency through the project's DDS wrapper on loopback, on each vendor
+// (Fast DDS and the Cyclone DDS backend), beside raw Fast DDS and Cyclone's ddsperf measured in the
+// same run on the same machine with the loopback configurations.
 //
-//   nadine bench dds [--duration S] [--rate HZ] [--domain N] [--secure]
+//   nadine bench dds [--duration S] [--rate HZ] [--domain N] [--secure] [--cases LIST]
+//
+// --cases: a comma-separated subset of fastdds,cyclonedds,raw,ddsperf (default: all four); the
+// cases left out print zeros.
 //
 // For each size (64 B, 100 KiB, 1 MiB): a pong process echoes what a ping process sends at a fixed
-// rate; the ping side times each round trip on the monotonic clock. Three columns: the project's
-// wrapper; a raw Fast DDS pair written straight against the vendor API with its default writer
+// rate; the ping side times each round trip on the monotonic clock. Four columns: the project's
+// wrapper on Fast DDS; the same wrapper code on its Cyclone DDS backend (both processes
+// NADINE_DDS_VENDOR=cyclonedds in effect); a raw Fast DDS pair written straight against the vendor API with its default writer
 // settings (the same profile file, types and reliability) — the wrapper's own cost is the ratio
 // of these two; and Cyclone's ddsperf, the reference peer. ddsperf runs the same case
 // (`ddsperf ping RATEHz size N` against `ddsperf pong`), and its per-second p50/p99 lines are
-// reduced by their median, as specs/dds.md §8.2 does.
+// reduced by their median, as specs/dds.md §8.2 does. ddsperf prints HALF the round trip (its
+// pong handler records (now - sent) / 2, ddsperf.c update_roundtrip's caller, Cyclone 0.10.2):
+// its figures are doubled here so that every column is a whole round trip.
 //
 // --secure: the cost of DDS Security instead. For each size the wrapper pair runs twice in the same
 // run, plain and secured (a keystore made for the run by tools/security: PKI-DH, Access-Permissions,
@@ -189,6 +196,10 @@ void wait_for_parent_exit() {
   while (getppid() != 1) std::this_thread::sleep_for(100ms);
 }
 
+ndds::Vendor vendor_of(const std::string& kind) {
+  return kind == "cyclone" ? ndds::Vendor::kCycloneDds : ndds::Vendor::kFastDds;
+}
+
 int run_pong(const std::string& kind, int domain) {
   if (kind == "raw") {
     RawPair* self = nullptr;
@@ -197,7 +208,8 @@ int run_pong(const std::string& kind, int domain) {
     wait_for_parent_exit();
     return 0;
   }
-  auto participant = ndds::Participant::create(domain, "bench-pong").value();
+  auto participant = ndds::Participant::create(domain, "bench-pong", nadine::security::active_identity("bench-pong", true),
+                                               vendor_of(kind)).value();
   auto pub = ndds::Publisher<nadine::VideoFrame>::create(participant, kPong).value();
   auto sub = ndds::Subscriber<nadine::VideoFrame>::create(participant, kPing, [&](const nadine::VideoFrame& f) { pub->write(f); }).value();
   wait_for_parent_exit();
@@ -205,8 +217,9 @@ int run_pong(const std::string& kind, int domain) {
 }
 
 Figures run_wrapper_case(int domain, std::size_t size, double rate, double duration_s,
-                         const std::optional<nadine::security::IdentityFiles>& identity = std::nullopt) {
-  auto participant = ndds::Participant::create(domain, "bench-ping", identity).value();
+                         const std::optional<nadine::security::IdentityFiles>& identity = std::nullopt,
+                         ndds::Vendor vendor = ndds::Vendor::kFastDds) {
+  auto participant = ndds::Participant::create(domain, "bench-ping", identity, vendor).value();
   Pinger pinger;
   auto pub = ndds::Publisher<nadine::VideoFrame>::create(participant, kPing).value();
   auto sub = ndds::Subscriber<nadine::VideoFrame>::create(participant, kPong, [&](const nadine::VideoFrame& f) {
@@ -284,9 +297,10 @@ Figures run_ddsperf_case(int domain, std::size_t size, double rate, double durat
     std::smatch m;
     const std::string text(buffer.data());
     if (std::regex_search(text, m, line)) {
-      means.push_back(to_us(m[1], m[2]));
-      p50s.push_back(to_us(m[3], m[4]));
-      p99s.push_back(to_us(m[5], m[6]));
+      // Doubled: ddsperf's latencies are round trip / 2 (see the top of this file).
+      means.push_back(2 * to_us(m[1], m[2]));
+      p50s.push_back(2 * to_us(m[3], m[4]));
+      p99s.push_back(2 * to_us(m[5], m[6]));
       count += std::stoul(m[7]);
     }
   }
@@ -347,6 +361,7 @@ int main(int argc, char** argv) {
   double duration = 10, rate = 30;
   int domain = 87;
   bool secure = false;
+  std::string cases = "fastdds,cyclonedds,raw,ddsperf";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "pong" && i + 2 < argc) return run_pong(argv[i + 1], std::stoi(argv[i + 2]));
@@ -354,24 +369,36 @@ int main(int argc, char** argv) {
     if (a == "--rate" && i + 1 < argc) rate = std::stod(argv[++i]);
     if (a == "--domain" && i + 1 < argc) domain = std::stoi(argv[++i]);
     if (a == "--secure") secure = true;
+    if (a == "--cases" && i + 1 < argc) cases = argv[++i];
   }
+  auto wanted = [&](const std::string& name) { return ("," + cases + ",").find("," + name + ",") != std::string::npos; };
   if (secure) return run_secure(argv[0], domain, rate, duration);
   std::printf("# DDS round trip on loopback, %.0f Hz, %.0f s per case, reliable, two processes\n", rate, duration);
   // The profile asks for 4 MiB socket buffers; the kernel grants at most rmem_max.
   const long rmem_max = read_sysctl("/proc/sys/net/core/rmem_max");
   std::printf("# net.core.rmem_max = %ld bytes%s\n", rmem_max,
               rmem_max < 4194304 ? " (below the profile's 4 MiB: large samples will be dropped and repaired)" : "");
-  std::printf("%-6s | %-25s | %-25s | %-25s | %s\n", "size", "nadine wrapper (Fast DDS)", "raw Fast DDS 2.9",
-              "ddsperf (Cyclone 0.10)", "p50 ratio wrapper/raw, wrapper/ddsperf");
-  std::printf("%-6s | %7s %7s %9s | %7s %7s %9s | %7s %7s %9s |\n", "", "p50 us", "p99 us", "samples", "p50 us", "p99 us",
-              "samples", "p50 us", "p99 us", "samples");
+  std::printf("%-6s | %-25s | %-25s | %-25s | %-25s | %s\n", "size", "nadine wrapper, Fast DDS", "nadine wrapper, Cyclone",
+              "raw Fast DDS 2.9", "ddsperf (Cyclone 0.10) x2", "p50 ratios: wrapper-fastdds/raw, /ddsperf; wrapper-cyclone/ddsperf");
+  std::printf("%-6s | %7s %7s %9s | %7s %7s %9s | %7s %7s %9s | %7s %7s %9s |\n", "", "p50 us", "p99 us", "samples",
+              "p50 us", "p99 us", "samples", "p50 us", "p99 us", "samples", "p50 us", "p99 us", "samples");
   for (std::size_t size : {std::size_t{64}, std::size_t{100 * 1024}, std::size_t{1024 * 1024}}) {
-    const Figures w = with_pong(argv[0], "wrapper", domain, [&] { return run_wrapper_case(domain, size, rate, duration); });
-    const Figures r = with_pong(argv[0], "raw", domain + 1, [&] { return run_raw_case(domain + 1, size, rate, duration); });
-    const Figures c = run_ddsperf_case(domain + 2, size, rate, duration);
-    std::printf("%-6s | %7.1f %7.1f %9zu | %7.1f %7.1f %9zu | %7.1f %7.1f %9zu | %.2f %.2f\n", size_arg(size).c_str(),
-                w.p50_us, w.p99_us, w.count, r.p50_us, r.p99_us, r.count, c.p50_us, c.p99_us, c.count,
-                r.p50_us > 0 ? w.p50_us / r.p50_us : 0.0, c.p50_us > 0 ? w.p50_us / c.p50_us : 0.0);
+    Figures w, y, r, c;
+    if (wanted("fastdds")) {
+      w = with_pong(argv[0], "wrapper", domain, [&] { return run_wrapper_case(domain, size, rate, duration); });
+    }
+    if (wanted("cyclonedds")) {
+      y = with_pong(argv[0], "cyclone", domain + 3, [&] {
+        return run_wrapper_case(domain + 3, size, rate, duration, std::nullopt, ndds::Vendor::kCycloneDds);
+      });
+    }
+    if (wanted("raw")) r = with_pong(argv[0], "raw", domain + 1, [&] { return run_raw_case(domain + 1, size, rate, duration); });
+    if (wanted("ddsperf")) c = run_ddsperf_case(domain + 2, size, rate, duration);
+    auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
+    std::printf("%-6s | %7.1f %7.1f %9zu | %7.1f %7.1f %9zu | %7.1f %7.1f %9zu | %7.1f %7.1f %9zu | %.2f %.2f %.2f\n",
+                size_arg(size).c_str(), w.p50_us, w.p99_us, w.count, y.p50_us, y.p99_us, y.count, r.p50_us, r.p99_us,
+                r.count, c.p50_us, c.p99_us, c.count, ratio(w.p50_us, r.p50_us), ratio(w.p50_us, c.p50_us),
+                ratio(y.p50_us, c.p50_us));
     std::fflush(stdout);
   }
   return 0;

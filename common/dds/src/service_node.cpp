@@ -141,12 +141,21 @@ int run_service(int argc, char** argv, const std::string& service, const std::fu
     // splitting a mesh sets it per process).
     std::string vendor(vendor_name(kDefaultVendor));
     dds_section.get_choice("vendor", vendor, {"fastdds", "cyclonedds"});
-    dds_section.finish();
     configure_vendor(vendor, "dds.vendor");
-    process_vendor();  // a NADINE_DDS_VENDOR naming no vendor is a ConfigError here, before any DDS call
+    // dds.vendors: {service: vendor}, a mixed mesh from one config (read whole, so a typo in
+    // another service's entry is caught by every service).
+    ConfigNode per_service = dds_section.child("vendors");
+    for (const std::string& name : per_service.keys()) {
+      std::string own;
+      per_service.get_choice(name, own, {"fastdds", "cyclonedds"});
+      if (name == service) configure_vendor(own, "dds.vendors." + name);
+    }
+    per_service.finish();
+    dds_section.finish();
     security::configure_process(keystore, path, service);
     const int domain = args.domain ? *args.domain : resolve_domain_id(robot.domain);
-    log::info("starting: config {}, domain {}, pid {}", path, domain, ::getpid());
+    log::info("starting: config {}, domain {}, DDS vendor {}, pid {}", path, domain, vendor_name(process_vendor()),
+              ::getpid());
     auto participant = Participant::create(domain, service);
     if (!participant) {
       log::error("{}", participant.error().describe());
