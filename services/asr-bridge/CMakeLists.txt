@@ -9,7 +9,7 @@ nadine_library(nadine_asr
   SOURCES src/asr_config.cpp src/asr_pipeline.cpp src/asr_backend.cpp src/pocketsphinx_backend.cpp
           src/http_transcription_backend.cpp src/energy_vad.cpp src/webrtc_vad.cpp src/endpointer.cpp
           src/resampler.cpp src/fft.cpp src/gcc_phat.cpp src/self_voice_gate.cpp src/speaker_attribution.cpp
-          src/word_error_rate.cpp src/echo_canceller.cpp
+          src/word_error_rate.cpp src/echo_canceller.cpp src/pitch_tracker.cpp src/end_of_turn.cpp
   DEPS nadine_common nadine_audio
   PRIVATE_DEPS nadine_http pocketsphinx_pc nlohmann_json::nlohmann_json)
 if(WEBRTC_APM_FOUND)
@@ -20,7 +20,7 @@ endif()
 nadine_unit_test(asr_test
   SOURCES test/endpoint_test.cpp test/self_voice_test.cpp test/gcc_phat_test.cpp test/dsp_test.cpp
           test/attribution_test.cpp test/config_test.cpp test/pocketsphinx_loop_test.cpp test/http_backend_test.cpp
-          test/echo_cancel_test.cpp
+          test/echo_cancel_test.cpp test/end_of_turn_test.cpp
   DEPS nadine_asr PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 
 nadine_executable(nadine-bench-asr

@@ -106,6 +106,7 @@ nadine::Utterance AsrAdapter::to_message(const UtteranceEvent& u, Nanos stamp) {
   m.direction_deg(direction_or_nan(u.direction_deg));
   m.is_final(u.is_final);
   m.stamp(stamp);
+  m.turn_state(u.turn_state);
   return m;
 }
 
@@ -150,8 +151,11 @@ void AsrAdapter::publish(std::vector<AsrEvent>&& events) {
     } else if (auto* u = std::get_if<UtteranceEvent>(&e)) {
       const Nanos now = clock_.now();
       if (u->is_final) {
-        log::info("utterance {} user '{}' ({}): \"{}\" conf {:.2f}{}", u->utterance_id, u->user_id, u->attribution,
-                  u->text, u->confidence, u->direction_deg ? fmt::format(" dir {:.0f} deg", *u->direction_deg) : "");
+        log::info("utterance {} user '{}' ({}): \"{}\" conf {:.2f}{}{}", u->utterance_id, u->user_id, u->attribution,
+                  u->text, u->confidence, u->direction_deg ? fmt::format(" dir {:.0f} deg", *u->direction_deg) : "",
+                  u->end_reason.empty() ? "" : fmt::format(" (end of turn after {} ms: {})", u->end_silence_ms, u->end_reason));
+      } else if (!u->turn_state.empty()) {
+        log::debug("utterance {} {}: \"{}\"", u->utterance_id, u->turn_state, u->text);
       } else {
         // Partials also ride on voice_activity, for displays that follow only that topic.
         nadine::VoiceActivity va;

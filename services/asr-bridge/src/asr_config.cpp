@@ -32,6 +32,38 @@ AsrConfig read_asr_config(ConfigNode n) {
   ep.get("min_utterance_ms", c.endpoint.min_utterance_ms, 0, 5000);
   ep.get("max_utterance_ms", c.endpoint.max_utterance_ms, 1000, 120000);
   if (c.endpoint.frame_ms % 10 != 0) ep.fail("frame_ms", "must be 10, 20 or 30");
+  EndOfTurnConfig& t = c.end_of_turn;
+  ep.get_choice("mode", t.mode, {"fixed", "adaptive"});
+  ep.get("speculative", t.speculative);
+  ep.get("decide_after_ms", t.decide_after_ms, 20, 2000);
+  ep.get("complete_silence_ms", t.complete_silence_ms, 20, 5000);
+  ep.get("neutral_silence_ms", t.neutral_silence_ms, 20, 5000);
+  ep.get("incomplete_silence_ms", t.incomplete_silence_ms, 20, 5000);
+  ep.get("max_silence_ms", t.max_silence_ms, 100, 10000);
+  if (t.decide_after_ms >= c.endpoint.end_silence_ms)
+    ep.fail("decide_after_ms", "must be below end_silence_ms (" + std::to_string(c.endpoint.end_silence_ms) + ")");
+  if (t.complete_silence_ms < t.decide_after_ms) ep.fail("complete_silence_ms", "must not be below decide_after_ms");
+  if (t.neutral_silence_ms < t.complete_silence_ms) ep.fail("neutral_silence_ms", "must not be below complete_silence_ms");
+  if (t.incomplete_silence_ms < t.neutral_silence_ms)
+    ep.fail("incomplete_silence_ms", "must not be below neutral_silence_ms");
+  if (t.max_silence_ms < t.incomplete_silence_ms) ep.fail("max_silence_ms", "must not be below incomplete_silence_ms");
+  ConfigNode rate = ep.child("rate");
+  rate.get("reference_syllables_per_s", t.reference_syllables_per_s, 0.5, 20);
+  rate.get("min_factor", t.min_rate_factor, 0.1, 1);
+  rate.get("max_factor", t.max_rate_factor, 1, 10);
+  rate.get("smoothing", t.rate_smoothing, 0, 1);
+  rate.finish();
+  ConfigNode pitch = ep.child("pitch");
+  pitch.get("min_hz", t.pitch.min_hz, 40, 400);
+  pitch.get("max_hz", t.pitch.max_hz, 80, 1000);
+  pitch.get("yin_threshold", t.pitch.yin_threshold, 0.01, 0.5);
+  pitch.get("window_ms", t.pitch.window_ms, 60, 2000);
+  pitch.get("min_voiced_ms", t.pitch.min_voiced_ms, 20, 2000);
+  pitch.get("falling_st_per_s", t.pitch.falling_st_per_s, -100, 0);
+  pitch.get("rising_st_per_s", t.pitch.rising_st_per_s, 0, 100);
+  if (t.pitch.max_hz <= t.pitch.min_hz) pitch.fail("max_hz", "must be above min_hz");
+  if (t.pitch.min_voiced_ms > t.pitch.window_ms) pitch.fail("min_voiced_ms", "must not exceed window_ms");
+  pitch.finish();
   ep.finish();
 
   ConfigNode sv = n.child("self_voice");

@@ -63,7 +63,9 @@ AsrPipeline::AsrPipeline(AsrConfig config, std::unique_ptr<AsrBackend> backend, 
       attribution_(config_.attribution),
       echo_(std::move(echo)),
       level_(config_.energy, kAsrSampleRate),
-      mic_id_(config_.mic_id) {}
+      mic_id_(config_.mic_id),
+      pitch_(config_.end_of_turn.pitch, kAsrSampleRate),
+      rate_(config_.end_of_turn.rate_smoothing) {}
 
 AsrPipeline::~AsrPipeline() = default;
 
@@ -216,8 +218,29 @@ bool AsrPipeline::barge_in_speech(const float* frame, std::size_t count) {
 
 void AsrPipeline::on_frame(const float* frame, std::size_t count, Nanos stamp, bool speech,
                            std::vector<AsrEvent>& out) {
+  const Nanos frame_duration = millis(config_.endpoint.frame_ms);
+  if (endpointer_.in_utterance()) {
+    pitch_.push(frame, count, stamp);
+    if (speech) {
+      decided_ = false;
+      if (tentative_open_) {
+        // The person goes on: the tentative answer must not be spoken.
+        tentative_open_ = false;
+        ++stats_.cancelled;
+        UtteranceEvent u = transcript_event("", endpointer_.speech_end());
+        u.turn_state = "cancelled";
+        out.emplace_back(std::move(u));
+      }
+    } else if (!decided_ && endpointer_.silence() + frame_duration >= millis(config_.end_of_turn.decide_after_ms)) {
+      decide_pause(out);
+    }
+  }
   Endpointer::Step step = endpointer_.push(frame, count, stamp, speech);
   if (step.started) {
+    pitch_.reset();
+    pitch_.push(frame, count, stamp);
+    decided_ = tentative_open_ = false;
+    decision_ = EndOfTurnDecision{};
     utterance_id_ = next_utterance_id();
     last_partial_.clear();
     next_partial_ = stamp + millis(config_.partial_interval_ms);
@@ -275,7 +298,62 @@ void AsrPipeline::on_frame(const float* frame, std::size_t count, Nanos stamp, b
   }
 }
 
+UtteranceEvent AsrPipeline::transcript_event(const std::string& text, Nanos end) {
+  UtteranceEvent u;
+  u.utterance_id = utterance_id_;
+  u.text = text;
+  u.start = endpointer_.utterance_start();
+  u.end = end;
+  u.is_final = false;
+  u.mic_id = static_cast<std::uint16_t>(std::max(mic_id_, 0));
+  u.backend = backend_->name();
+  if (gcc_) {
+    if (auto d = gcc_->estimate()) u.direction_deg = d->degrees;
+  }
+  const Attribution who = attribution_.attribute(u.direction_deg, audio_now_);
+  u.user_id = who.user_id;
+  u.attribution = who.reason;
+  return u;
+}
+
+void AsrPipeline::decide_pause(std::vector<AsrEvent>& out) {
+  decided_ = true;
+  const EndOfTurnConfig& c = config_.end_of_turn;
+  const bool adaptive = c.mode == "adaptive";
+  std::string text;
+  if ((adaptive || c.speculative) && backend_ok_) {
+    if (auto partial = backend_->partial()) text = *partial;
+  }
+  if (text.empty()) text = last_partial_;
+  TurnCues cues;
+  cues.text = text;
+  const double speech_s = to_seconds(endpointer_.speech_end() - endpointer_.utterance_start());
+  if (adaptive) {
+    cues.pitch = pitch_.summary(endpointer_.speech_end());
+    cues.syllables_per_s = rate_.current(text, speech_s);
+  }
+  decision_ = decide_end_of_turn(c, config_.endpoint.end_silence_ms, cues);
+  endpointer_.set_end_silence(millis(decision_.silence_ms));
+  log::debug("asr: pause after \"{}\": text {}, pitch {} ({:.1f} st/s), rate x{:.2f}: end after {} ms ({})", text,
+             to_string(decision_.text), to_string(decision_.pitch), cues.pitch.slope_st_per_s, decision_.rate_factor,
+             decision_.silence_ms, decision_.reason);
+  // A tentative final is only worth sending when the turn does not end on this very frame and
+  // there is text to answer.
+  const Nanos after_this_frame = endpointer_.silence() + millis(config_.endpoint.frame_ms);
+  if (!c.speculative || text.empty() || after_this_frame >= millis(decision_.silence_ms)) return;
+  UtteranceEvent u = transcript_event(text, endpointer_.speech_end());
+  u.turn_state = "tentative";
+  u.end_silence_ms = decision_.silence_ms;
+  u.end_reason = decision_.reason;
+  tentative_open_ = true;
+  ++stats_.tentatives;
+  out.emplace_back(std::move(u));
+}
+
 void AsrPipeline::finish_utterance(bool discarded, std::vector<AsrEvent>& out) {
+  const bool had_tentative = tentative_open_;
+  tentative_open_ = false;
+  decided_ = false;
   std::optional<DirectionEstimate> direction;
   if (gcc_) direction = gcc_->estimate();
   VoiceActivityEvent va;
@@ -287,24 +365,39 @@ void AsrPipeline::finish_utterance(bool discarded, std::vector<AsrEvent>& out) {
   if (gcc_) gcc_->reset();
   quiet_ = 0;
 
+  // A tentative final that gets no confirmed one is withdrawn, so nobody waits for it.
+  auto withdraw = [&] {
+    if (!had_tentative) return;
+    ++stats_.cancelled;
+    UtteranceEvent c = transcript_event("", endpointer_.speech_end());
+    c.turn_state = "cancelled";
+    out.emplace_back(std::move(c));
+  };
   if (discarded) {
     ++stats_.discarded;
     if (backend_ok_) backend_->cancel();
     backend_ok_ = false;
+    withdraw();
     return;
   }
-  if (!backend_ok_) return;
+  if (!backend_ok_) {
+    withdraw();
+    return;
+  }
   backend_ok_ = false;
   auto transcript = backend_->end_utterance();
   if (!transcript) {
     ++stats_.backend_errors;
     log::warn("asr: {} failed on utterance {}: {}", backend_->name(), utterance_id_, transcript.error().describe());
+    withdraw();
     return;
   }
   if (transcript->text.empty()) {
     ++stats_.empty;
+    withdraw();
     return;
   }
+  rate_.end_turn(transcript->text, to_seconds(endpointer_.speech_end() - endpointer_.utterance_start()));
   UtteranceEvent u;
   u.utterance_id = utterance_id_;
   u.text = transcript->text;
@@ -313,6 +406,9 @@ void AsrPipeline::finish_utterance(bool discarded, std::vector<AsrEvent>& out) {
   u.end = endpointer_.speech_end();
   if (direction) u.direction_deg = direction->degrees;
   u.is_final = true;
+  u.turn_state = "confirmed";
+  u.end_silence_ms = decision_.silence_ms;
+  u.end_reason = decision_.reason;
   u.mic_id = static_cast<std::uint16_t>(std::max(mic_id_, 0));
   u.backend = transcript->backend;
   const Attribution who = attribution_.attribute(u.direction_deg, audio_now_);
@@ -334,6 +430,14 @@ std::vector<AsrEvent> AsrPipeline::on_robot_speech(RobotSpeechState state) {
   Endpointer::Step step = endpointer_.finish_now();
   if (own_voice) {
     ++stats_.self_voice;
+    if (tentative_open_) {
+      tentative_open_ = false;
+      ++stats_.cancelled;
+      UtteranceEvent c = transcript_event("", endpointer_.speech_end());
+      c.turn_state = "cancelled";
+      out.emplace_back(std::move(c));
+    }
+    decided_ = false;
     if (backend_ok_) backend_->cancel();
     backend_ok_ = false;
     VoiceActivityEvent va;
@@ -381,6 +485,7 @@ std::vector<AsrEvent> AsrPipeline::on_typed_text(const std::string& text, const 
   u.confidence = 1.0;
   u.start = u.end = audio_now_;
   u.is_final = true;
+  u.turn_state = "confirmed";
   u.mic_id = static_cast<std::uint16_t>(std::max(mic_id_, 0));
   u.backend = "text";
   if (user_id.empty()) {

@@ -10,13 +10,15 @@ std::size_t frames_for(std::uint32_t ms, std::uint32_t frame_ms) { return (ms + 
 Endpointer::Endpointer(EndpointerConfig config)
     : config_(config),
       onset_frames_(std::max<std::size_t>(1, frames_for(config.onset_ms, config.frame_ms))),
-      preroll_frames_(frames_for(config.preroll_ms, config.frame_ms)) {}
+      preroll_frames_(frames_for(config.preroll_ms, config.frame_ms)),
+      end_silence_(millis(config.end_silence_ms)) {}
 
 void Endpointer::reset() {
   recent_.clear();
   speech_run_ = 0;
   in_utterance_ = false;
   speech_start_ = speech_end_ = silence_ = 0;
+  end_silence_ = millis(config_.end_silence_ms);
 }
 
 Endpointer::Step Endpointer::push(const float* frame, std::size_t count, Nanos stamp, bool speech) {
@@ -32,6 +34,7 @@ Endpointer::Step Endpointer::push(const float* frame, std::size_t count, Nanos s
       speech_start_ = recent_[run_begin].stamp;
       speech_end_ = stamp + duration;
       silence_ = 0;
+      end_silence_ = millis(config_.end_silence_ms);
       const std::size_t first = run_begin > preroll_frames_ ? run_begin - preroll_frames_ : 0;
       for (std::size_t i = first; i < recent_.size(); ++i)
         step.audio.insert(step.audio.end(), recent_[i].samples.begin(), recent_[i].samples.end());
@@ -47,10 +50,11 @@ Endpointer::Step Endpointer::push(const float* frame, std::size_t count, Nanos s
   if (speech) {
     speech_end_ = stamp + duration;
     silence_ = 0;
+    end_silence_ = millis(config_.end_silence_ms);
   } else {
     silence_ += duration;
   }
-  if (silence_ >= millis(config_.end_silence_ms)) {
+  if (silence_ >= end_silence_) {
     step.ended = true;
   } else if (stamp + duration - speech_start_ >= millis(config_.max_utterance_ms)) {
     step.ended = true;

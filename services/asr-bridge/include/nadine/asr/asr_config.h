@@ -5,6 +5,7 @@
 
 #include "nadine/asr/asr_backend.h"
 #include "nadine/asr/echo_canceller.h"
+#include "nadine/asr/end_of_turn.h"
 #include "nadine/asr/endpointer.h"
 #include "nadine/asr/gcc_phat.h"
 #include "nadine/asr/self_voice_gate.h"
@@ -23,6 +24,7 @@ struct AsrConfig {
   std::uint32_t partial_interval_ms = 200;  // partial transcripts this often; 0 = none
   EnergyVadConfig energy;
   EndpointerConfig endpoint;
+  EndOfTurnConfig end_of_turn;  // read from asr.endpoint too (mode, *_silence_ms, speculative, rate, pitch)
   SelfVoiceConfig self_voice;
   EchoCancelConfig echo_cancel;
   DirectionConfig direction;

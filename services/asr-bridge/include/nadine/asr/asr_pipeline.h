@@ -36,6 +36,14 @@ struct UtteranceEvent {
   Nanos end = 0;    // end of the last speech frame
   std::optional<double> direction_deg;
   bool is_final = true;  // false: a partial transcript, superseded by the final one with the same id
+  // Finals: "confirmed". Not final: "" (a partial), "tentative" (a candidate end of turn: the text
+  // so far, to start an answer on but not speak it) or "cancelled" (the person went on speaking:
+  // the tentative text of this utterance id is void). A confirmed final follows every tentative
+  // that was not cancelled; its text may differ (the recogniser's last pass).
+  std::string turn_state;
+  // Confirmed and tentative: the end-of-turn decision (silence that ends the turn, and why).
+  std::uint32_t end_silence_ms = 0;
+  std::string end_reason;
   std::uint16_t mic_id = 0;
   std::string backend;
   std::string attribution;  // why this user_id (for logs)
@@ -59,6 +67,8 @@ class AsrPipeline {
     std::uint64_t gate_expired = 0;    // "finished" never came; the gate reopened by itself
     std::uint64_t far_end_chunks = 0;  // robot audio (speech/audio_out) handed to the echo canceller
     std::uint64_t barge_in_turns = 0;  // turns opened while the robot spoke (echo canceller on)
+    std::uint64_t tentatives = 0;      // tentative finals published (endpoint.speculative)
+    std::uint64_t cancelled = 0;       // of those, cancelled because the person went on
     bool far_end_misaligned = false;   // align: stamps, but far-end stamps are far from the mic's (warned once)
   };
 
@@ -104,6 +114,10 @@ class AsrPipeline {
   // The canceller has the robot's audio to work with (far-end audio arrived recently).
   bool cancelling_now() const;
   void finish_utterance(bool discarded, std::vector<AsrEvent>& out);
+  // At `decide_after_ms` of silence: reads the cues, sets the silence that ends this pause, and
+  // (speculative) publishes a tentative final.
+  void decide_pause(std::vector<AsrEvent>& out);
+  UtteranceEvent transcript_event(const std::string& text, Nanos end);
   std::string next_utterance_id();
 
   AsrConfig config_;
@@ -136,6 +150,12 @@ class AsrPipeline {
   bool backend_ok_ = false;        // the current utterance reached the backend
   Nanos next_partial_ = 0;
   std::string last_partial_;
+
+  PitchTracker pitch_;
+  SpeakingRate rate_;
+  bool decided_ = false;           // this pause's end-of-turn decision is made
+  bool tentative_open_ = false;    // a tentative final is out, not yet confirmed or cancelled
+  EndOfTurnDecision decision_;
 };
 
 }  // namespace nadine::asr

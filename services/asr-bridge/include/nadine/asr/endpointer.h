@@ -43,6 +43,12 @@ class Endpointer {
   Nanos utterance_start() const { return speech_start_; }  // first speech frame
   Nanos speech_end() const { return speech_end_; }         // end of the last speech frame
   const EndpointerConfig& config() const { return config_; }
+  // Trailing silence in the open turn so far.
+  Nanos silence() const { return silence_; }
+  // The silence that ends the current pause (the end-of-turn decision); back to `end_silence_ms`
+  // at the next speech frame and at every onset.
+  void set_end_silence(Nanos silence) { end_silence_ = silence; }
+  Nanos end_silence() const { return end_silence_; }
 
  private:
   struct Frame {
@@ -59,6 +65,7 @@ class Endpointer {
   Nanos speech_start_ = 0;
   Nanos speech_end_ = 0;
   Nanos silence_ = 0;  // trailing silence in the utterance so far
+  Nanos end_silence_;  // silence that ends this pause
 };
 
 }  // namespace nadine::asr
