@@ -1,13 +1,13 @@
 # agent: the SoR-ReAct dialogue manager.
 nadine_library(nadine_agent
   SOURCES src/agent_config.cpp src/prompt_builder.cpp src/answer.cpp src/sessions.cpp src/dialogue_manager.cpp
-          src/turn_journal.cpp src/turn_writer.cpp src/contextualise_policy.cpp
+          src/turn_journal.cpp src/turn_writer.cpp src/contextualise_policy.cpp src/speculation.cpp
   DEPS nadine_common nlohmann_json::nlohmann_json
   PRIVATE_DEPS nadine_text)
 
 nadine_unit_test(agent_test
   SOURCES test/dialogue_manager_test.cpp test/answer_test.cpp test/turn_journal_test.cpp
-          test/contextualise_policy_test.cpp test/turn_writer_test.cpp
+          test/contextualise_policy_test.cpp test/turn_writer_test.cpp test/speculation_test.cpp
   DEPS nadine_agent)
 
 nadine_library(nadine_agent_grpc SOURCES src/grpc_ports.cpp DEPS nadine_agent nadine_rpc nadine_proto)

@@ -8,6 +8,7 @@ agent:
   tools_address: 127.0.0.1:50052 # tool-hub
   memory_address: 127.0.0.1:50053  # memory-store
   turn_budget_ms: 8000           # wall clock for a whole turn
+  speculation_timeout_ms: 5000   # a tentative utterance's answer waits this long for confirmation, then is dropped
   llm_timeout_ms: 6000           # one LLM call
   contextualise_timeout_ms: 1500 # the question rewrite
   retrieve_timeout_ms: 1000      # Memory.Retrieve

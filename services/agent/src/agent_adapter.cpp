@@ -36,9 +36,16 @@ Result<std::unique_ptr<AgentAdapter>> AgentAdapter::create(std::shared_ptr<ndds:
 Status AgentAdapter::subscribe(const std::shared_ptr<ndds::Participant>& participant) {
   using text::repair_utf8;
   auto utterances = ndds::Subscriber<nadine::Utterance>::create(participant, ndds::topics::kUtterance, [this](const nadine::Utterance& u) {
-    if (!u.is_final()) return;
-    post(UtteranceIn{repair_utf8(u.utterance_id()), repair_utf8(u.user_id().to_string()), repair_utf8(u.text()),
-                     u.confidence(), true});
+    const std::string state = u.turn_state().to_string();
+    UtteranceIn in{repair_utf8(u.utterance_id()), repair_utf8(u.user_id().to_string()), repair_utf8(u.text()),
+                   u.confidence(), true};
+    if (state == "tentative") {
+      on_tentative(std::move(in));
+    } else if (state == "cancelled") {
+      on_cancelled(in.utterance_id);
+    } else if (u.is_final()) {
+      on_final(std::move(in));  // "confirmed", or "" from a publisher that knows no tentative finals
+    }
   });
   if (!utterances) return utterances.error();
   utterances_ = std::move(*utterances);
@@ -109,8 +116,46 @@ void AgentAdapter::barge_in(const char* why) {
   }
 }
 
+void AgentAdapter::on_tentative(UtteranceIn utterance) {
+  auto speculation = std::make_shared<Speculation>(*this, utterance.utterance_id, utterance.text);
+  {
+    std::lock_guard lock(mutex_);
+    if (speculation_) speculation_->cancel();  // superseded
+    speculation_ = speculation;
+  }
+  post(SpeculativeJob{std::move(utterance), std::move(speculation)});
+}
+
+void AgentAdapter::on_cancelled(const std::string& utterance_id) {
+  std::lock_guard lock(mutex_);
+  if (!speculation_ || speculation_->utterance_id() != utterance_id) return;
+  speculation_->cancel();
+  if (in_flight_ && in_flight_speculation_ == speculation_) in_flight_->cancel();  // stop its LLM call
+  speculation_.reset();
+}
+
+void AgentAdapter::on_final(UtteranceIn utterance) {
+  {
+    std::lock_guard lock(mutex_);
+    if (speculation_) {
+      const bool same = speculation_->same_turn(utterance.utterance_id, utterance.text);
+      if (same) {
+        // The answer already under way is the one: release it.
+        speculation_->confirm();
+        speculation_.reset();
+        return;
+      }
+      log::info("utterance {}: the final text differs from the tentative one; answering it afresh",
+                utterance.utterance_id);
+      speculation_->cancel();
+      speculation_.reset();
+    }
+  }
+  post(std::move(utterance));
+}
+
 void AgentAdapter::post(Job job) {
-  if (std::holds_alternative<UtteranceIn>(job)) barge_in("a new utterance arrived");
+  if (!std::holds_alternative<UserInfo>(job)) barge_in("a new utterance arrived");
   {
     std::lock_guard lock(mutex_);
     jobs_.push_back(std::move(job));
@@ -130,10 +175,16 @@ void AgentAdapter::run() {
       jobs_.pop_front();
       cancel = std::make_shared<CancelToken>();
       in_flight_ = cancel;
+      auto* speculative = std::get_if<SpeculativeJob>(&job);
+      in_flight_speculation_ = speculative ? speculative->speculation : nullptr;
     }
     try {
       if (auto* u = std::get_if<UtteranceIn>(&job)) {
         manager_->handle_utterance(*u, *cancel);
+      } else if (auto* s = std::get_if<SpeculativeJob>(&job)) {
+        // Cancelled while it queued: nothing to prepare.
+        if (s->speculation->outcome() != Speculation::Outcome::kCancelled)
+          manager_->handle_utterance(s->utterance, *cancel, s->speculation.get());
       } else if (auto* user = std::get_if<UserInfo>(&job)) {
         manager_->on_user_state(*user);
       }
@@ -143,6 +194,7 @@ void AgentAdapter::run() {
     }
     std::lock_guard lock(mutex_);
     in_flight_.reset();
+    in_flight_speculation_.reset();
   }
 }
 

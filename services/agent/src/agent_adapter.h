@@ -10,6 +10,7 @@
 #include <variant>
 
 #include "nadine/agent/dialogue_manager.h"
+#include "nadine/agent/speculation.h"
 #include "nadine/agent/turn_writer.h"
 #include "nadine/dds/endpoint.h"
 
@@ -29,12 +30,21 @@ class AgentAdapter final : public DialogueSink {
   void on_status(AgentState state, const std::string& user_id, const std::string& session_id) override;
 
  private:
-  using Job = std::variant<UtteranceIn, UserInfo>;
+  // A tentative final answered ahead, held by its speculation until confirmed or cancelled.
+  struct SpeculativeJob {
+    UtteranceIn utterance;
+    std::shared_ptr<Speculation> speculation;
+  };
+  using Job = std::variant<UtteranceIn, UserInfo, SpeculativeJob>;
   AgentAdapter() = default;
   Status subscribe(const std::shared_ptr<dds::Participant>& participant);
   void post(Job job);
   void run();
   void barge_in(const char* why);
+  // perception/utterance by turn_state (asr-bridge README): tentative, cancelled, final.
+  void on_tentative(UtteranceIn utterance);
+  void on_cancelled(const std::string& utterance_id);
+  void on_final(UtteranceIn utterance);
   void publish_turn(const TurnOut& turn);
 
   std::unique_ptr<DialogueManager> manager_;
@@ -53,6 +63,8 @@ class AgentAdapter final : public DialogueSink {
   std::condition_variable wake_;
   std::deque<Job> jobs_;
   std::shared_ptr<CancelToken> in_flight_;
+  std::shared_ptr<Speculation> speculation_;           // the newest tentative utterance, until decided
+  std::shared_ptr<Speculation> in_flight_speculation_;  // the one the worker is answering
   std::atomic<AgentState> state_{AgentState::kIdle};
   bool stopping_ = false;
   std::thread worker_;

@@ -15,6 +15,7 @@ AgentConfig read_agent_config(ConfigNode node) {
   node.get("tools_address", c.tools_address);
   node.get("memory_address", c.memory_address);
   node.get("turn_budget_ms", c.turn_budget_ms, 500, 120000);
+  node.get("speculation_timeout_ms", c.speculation_timeout_ms, 100, 60000);
   node.get("llm_timeout_ms", c.llm_timeout_ms, 100, 120000);
   node.get("contextualise_timeout_ms", c.contextualise_timeout_ms, 50, 30000);
   node.get("retrieve_timeout_ms", c.retrieve_timeout_ms, 50, 30000);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "nadine/agent/contextualise_policy.h"
+#include "nadine/agent/speculation.h"
 #include "nadine/common/log.h"
 
 namespace nadine::agent {
@@ -92,6 +93,7 @@ struct DialogueManager::TurnContext {
   std::string retrieved_json;
   Nanos started = 0;
   bool first_token_seen = false;
+  DialogueSink* out = nullptr;  // the manager's sink, or the speculation holding the turn's output
 };
 
 DialogueManager::DialogueManager(AgentConfig config, LlmPort& llm, ToolsPort& tools, MemoryPort& memory,
@@ -110,12 +112,13 @@ std::string DialogueManager::new_id(const std::string& prefix) {
   return prefix + std::to_string(wall_clock_now() / kNanosPerMilli) + "-" + std::to_string(++id_counter_);
 }
 
-void DialogueManager::set_status(AgentState state, const std::string& user_id, const std::string& session_id) {
-  sink_.on_status(state, user_id, session_id);
+void DialogueManager::set_status(AgentState state, const std::string& user_id, const std::string& session_id,
+                                 DialogueSink* out) {
+  (out ? *out : sink_).on_status(state, user_id, session_id);
 }
 
 void DialogueManager::publish_turn(const std::string& user_id, const std::string& session_id, const std::string& role,
-                                   const std::string& text, bool session_end) {
+                                   const std::string& text, bool session_end, DialogueSink* out) {
   TurnOut t;
   t.turn_id = new_id("turn-");
   t.user_id = user_id;
@@ -124,7 +127,7 @@ void DialogueManager::publish_turn(const std::string& user_id, const std::string
   t.text = text;
   t.stamp_unix_ns = wall_clock_now();
   t.session_end = session_end;
-  sink_.on_turn(t);
+  (out ? *out : sink_).on_turn(t);
 }
 
 void DialogueManager::on_affect(const AffectInfo& affect) {
@@ -271,7 +274,7 @@ void DialogueManager::emit_segment(TurnContext& turn, const std::string& raw, bo
   }
   if (!last) turn.streamed += raw + " ";
   if (!text.empty()) turn.last_spoken_text = text;
-  sink_.on_segment(s);
+  (turn.out ? *turn.out : sink_).on_segment(s);
 }
 
 void DialogueManager::publish_reply(TurnContext& turn, const FinalAnswer& answer) {
@@ -323,13 +326,16 @@ bool DialogueManager::on_user_speaks_over() {
   return true;
 }
 
-void DialogueManager::handle_utterance(const UtteranceIn& utterance, const CancelToken& cancel) {
+void DialogueManager::handle_utterance(const UtteranceIn& utterance, const CancelToken& cancel,
+                                       Speculation* speculation) {
   const std::string text = trim(utterance.text);
   if (!utterance.is_final || text.empty()) return;
   TurnContext turn;
   turn.started = clock_.now();
   turn.response_id = new_id("resp-");
   turn.utterance_id = utterance.utterance_id;
+  turn.out = speculation;
+  DialogueSink* const out = speculation;  // null: straight to sink_
   const std::string user_id = utterance.user_id.empty() ? "u-guest" : utterance.user_id;
   turn.user_id = user_id;
   const Nanos deadline = turn.started + millis(config_.turn_budget_ms);
@@ -338,28 +344,50 @@ void DialogueManager::handle_utterance(const UtteranceIn& utterance, const Cance
   std::vector<ChatMessage> history;
   PromptInputs inputs;
   std::vector<SessionManager::Change> changes;
-  {
+  const std::string told = extract_told_name(text);
+  // What the turn changes in the dialogue's state: at once for a final utterance, only once
+  // confirmed for a speculative one.
+  bool committed = false;
+  auto commit = [&]() {
+    if (committed) return;
+    committed = true;
     std::lock_guard lock(mutex_);
     counters_.turns++;
+    Session& session = sessions_.session_for(user_id);
+    session.history.push_back({"user", text, {}, ""});  // stays, even if the answer is cut off
+    if (!told.empty()) names_.set_name(user_id, told);
+    session.exchanges++;
+  };
+  {
+    std::lock_guard lock(mutex_);
+    if (speculation) counters_.speculations++;
+    // A session begun here holds nothing until the turn commits: beginning one stores nothing.
     Session& session = sessions_.session_for(user_id, &changes);
     turn.session_id = session.id;
     history = session.history;
-    session.history.push_back({"user", text, {}, ""});  // stays, even if the answer is cut off
     inputs.user = sessions_.user(user_id);
     if (inputs.user.name.empty()) inputs.user.name = names_.name_of(user_id);
-    const std::string told = extract_told_name(text);
-    if (!told.empty()) {
-      names_.set_name(user_id, told);
-      inputs.user.name = told;
-    }
+    if (!told.empty()) inputs.user.name = told;
     // A session begun by this utterance knows whether the user was seen before; an ongoing one
     // is with someone the robot knows by now.
     inputs.returning_user = !inputs.user.is_new && (changes.empty() || changes.front().returning);
     inputs.affect = affect_;
-    session.exchanges++;
   }
-  publish_turn(user_id, turn.session_id, "user", text, false);
-  set_status(AgentState::kThinking, user_id, turn.session_id);
+  if (!speculation) commit();
+  // A speculative turn learns here whether it is to be spoken; false: it leaves no trace.
+  auto decided_to_speak = [&]() {
+    if (!speculation) return true;
+    const auto outcome = speculation->wait(cancel, std::chrono::milliseconds(config_.speculation_timeout_ms));
+    if (outcome != Speculation::Outcome::kConfirmed) {
+      std::lock_guard lock(mutex_);
+      counters_.speculations_cancelled++;
+      return false;
+    }
+    commit();
+    return true;
+  };
+  publish_turn(user_id, turn.session_id, "user", text, false, out);
+  set_status(AgentState::kThinking, user_id, turn.session_id, out);
 
   // 1-2. Contextualise and retrieve (memory.md §4-5). The rewrite costs a whole LLM round trip
   // before retrieval, so `auto` rewrites only an utterance that refers back to the conversation,
@@ -458,7 +486,7 @@ void DialogueManager::handle_utterance(const UtteranceIn& utterance, const Cance
     if (extractor.finished()) return;
     for (const auto& sentence : chunker.push(extractor.feed(delta))) {
       emit_segment(turn, sentence, false, nullptr);
-      set_status(AgentState::kSpeaking, user_id, turn.session_id);
+      set_status(AgentState::kSpeaking, user_id, turn.session_id, out);
     }
   };
   const bool native = config_.tool_mode == "native";
@@ -560,12 +588,22 @@ void DialogueManager::handle_utterance(const UtteranceIn& utterance, const Cance
   turn.timings.tools_ms = to_millis(tools_time);
 
   if (cancel.cancelled()) {
+    // A speculative turn cancelled before it was confirmed leaves nothing behind.
+    if (speculation) {
+      speculation->cancel();
+      if (speculation->outcome() != Speculation::Outcome::kConfirmed) {
+        std::lock_guard lock(mutex_);
+        counters_.speculations_cancelled++;
+        return;
+      }
+      commit();
+    }
     // Barge-in: what was spoken stays in the history; nothing more is said.
     std::lock_guard lock(mutex_);
     counters_.barge_ins++;
     const std::string spoken = trim(turn.streamed);
     if (!spoken.empty()) sessions_.session_for(user_id).history.push_back({"assistant", spoken + " ...", {}, ""});
-    set_status(AgentState::kListening, user_id, turn.session_id);
+    set_status(AgentState::kListening, user_id, turn.session_id, out);
     return;
   }
 
@@ -601,6 +639,7 @@ void DialogueManager::handle_utterance(const UtteranceIn& utterance, const Cance
   if (answer.response.empty()) answer.response = config_.apology;
   if (is_farewell(text) && answer.category == "other") answer.category = "farewell";
 
+  if (!decided_to_speak()) return;
   publish_reply(turn, answer);
   bool end_now = false;
   {
@@ -608,8 +647,8 @@ void DialogueManager::handle_utterance(const UtteranceIn& utterance, const Cance
     sessions_.session_for(user_id).history.push_back({"assistant", answer.response, {}, ""});
     end_now = answer.category == "farewell" || is_farewell(text);
   }
-  publish_turn(user_id, turn.session_id, "assistant", answer.response, false);
-  set_status(AgentState::kSpeaking, user_id, turn.session_id);
+  publish_turn(user_id, turn.session_id, "assistant", answer.response, false, out);
+  set_status(AgentState::kSpeaking, user_id, turn.session_id, out);
   if (end_now) {
     std::optional<SessionManager::Change> ended;
     {

@@ -151,3 +151,62 @@ TEST_CASE("an utterance with invalid UTF-8 is repaired at the boundary and answe
     for (const auto& m : request.messages) CHECK(nadine::text::is_valid_utf8(m.content));
   }
 }
+
+TEST_CASE("tentative utterances: a cancelled one leaves no turn and no response, a confirmed one is answered") {
+  const fs::path dir = fs::path(NADINE_BINARY_DIR) / "test-tmp" / "agent_dds" / "tentative";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path file = dir / "agent_turns.jsonl";
+  auto turns = ndds::Subscriber<nadine::DialogueTurn>::create(ndds::testing::participant("b"), ndds::topics::kDialogueTurn);
+  REQUIRE(turns);
+  auto responses =
+      ndds::Subscriber<nadine::RobotResponse>::create(ndds::testing::participant("b"), ndds::topics::kRobotResponse);
+  REQUIRE(responses);
+  auto utterances = ndds::Publisher<nadine::Utterance>::create(ndds::testing::participant("b"), ndds::topics::kUtterance);
+  REQUIRE(utterances);
+  FakeLlm llm;
+  // Every call gets the same answer ("Okay."): whether the cancelled tentative reached the LLM
+  // before its cancellation depends on timing, and must not change what is said.
+  FakeTools tools;
+  FakeMemory memory;
+  AgentConfig config;
+  config.use_tools = false;
+  auto adapter = AgentAdapter::create(ndds::testing::participant("a"), config, llm, tools, memory, dir.string());
+  REQUIRE(adapter);
+  REQUIRE((*utterances)->wait_for_matched(1, 10s));
+  REQUIRE((*turns)->wait_for_matched(1, 10s));
+  REQUIRE((*responses)->wait_for_matched(1, 10s));
+  auto send = [&](const std::string& id, const std::string& text, bool is_final, const std::string& state) {
+    nadine::Utterance u;
+    u.utterance_id(id);
+    u.user_id("u-7");
+    u.text(text);
+    u.confidence(1.0f);
+    u.is_final(is_final);
+    u.turn_state(state);
+    REQUIRE((*utterances)->write(u));
+  };
+  // A pause after "and": tentative, then the person goes on (cancelled) and stops after an
+  // unrelated question (the same utterance would continue; a new id shows the old one is void).
+  send("utt-1", "I went to the market and", false, "tentative");
+  send("utt-1", "", false, "cancelled");
+  send("utt-2", "Are you a robot?", false, "tentative");
+  send("utt-2", "are you a robot", true, "confirmed");
+  auto user_turn = (*turns)->wait_next(10s);
+  REQUIRE(user_turn);
+  CHECK(user_turn->role() == "user");
+  CHECK(user_turn->text() == "Are you a robot?");
+  auto robot_turn = (*turns)->wait_next(10s);
+  REQUIRE(robot_turn);
+  CHECK(robot_turn->text() == "Okay.");
+  auto response = (*responses)->wait_next(10s);
+  REQUIRE(response);
+  CHECK(response->utterance_id() == "utt-2");
+  CHECK(response->text() == "Okay.");
+  // Turns are published in order by one writer: nothing of utt-1 came before or after.
+  CHECK_FALSE((*turns)->wait_next(300ms));
+  CHECK_FALSE((*responses)->wait_next(300ms));
+  CHECK(journal_ids(file).size() == 2);
+  std::ifstream in(file);
+  for (std::string line; std::getline(in, line);) CHECK(line.find("market") == std::string::npos);
+}

@@ -24,6 +24,7 @@ class FakeLlm : public LlmPort {
   std::deque<ScriptedReply> replies;
   std::vector<LlmRequest> requests;
   std::atomic<bool> streaming{false};
+  std::atomic<int> completed{0};  // replies fully streamed and returned
   ScriptedReply fallback{{"{\"response\": \"Okay.\", \"emotion\": {\"label\": \"neutral\", \"intensity\": 0, \"cause\": \"none\"}, "
                           "\"interaction_category\": \"other\", \"gesture\": \"none\"}"}};
 
@@ -56,6 +57,7 @@ class FakeLlm : public LlmPort {
     streaming = false;
     reply.tool_calls = r.tool_calls;
     reply.finish_reason = r.tool_calls.empty() ? "stop" : "tool_calls";
+    ++completed;
     return reply;
   }
 

@@ -24,6 +24,7 @@ struct AgentConfig {
 
   // Budgets and limits (agent-llm.md §4.4).
   int turn_budget_ms = 8000;           // wall clock for a whole turn
+  int speculation_timeout_ms = 5000;   // a tentative turn neither confirmed nor cancelled this long is dropped
   int llm_timeout_ms = 6000;           // one LLM call
   int contextualise_timeout_ms = 1500;
   int retrieve_timeout_ms = 1000;

@@ -38,6 +38,8 @@ struct AgentCounters {
   long tool_calls = 0;
   long tool_errors = 0;
   long barge_ins = 0;
+  long speculations = 0;            // tentative finals answered ahead
+  long speculations_cancelled = 0;  // of those, dropped unspoken
 };
 
 class DialogueManager {
@@ -54,7 +56,12 @@ class DialogueManager {
   void tick();
   // Answers one final utterance. Blocking; the adapter runs it on its worker thread. `cancel` is
   // set by barge-in: the LLM stream stops, and what was said stays in the history.
-  void handle_utterance(const UtteranceIn& utterance, const CancelToken& cancel);
+  //
+  // With `speculation` (a tentative final, speculation.h) the turn runs at once but everything it
+  // sends goes through `speculation`, which holds it until confirmed; the session history, the
+  // told name and the counters change only once it is confirmed, and the final answer waits for
+  // the decision (at most `speculation_timeout_ms`). Cancelled: nothing is sent, nothing kept.
+  void handle_utterance(const UtteranceIn& utterance, const CancelToken& cancel, class Speculation* speculation = nullptr);
   // speech/robot_speech `finished` of one segment (`text`), or `interrupted`: the robot is done
   // speaking at the last segment's finished or at an interruption.
   void on_speech_finished(const std::string& response_id, bool interrupted, const std::string& text);
@@ -77,10 +84,11 @@ class DialogueManager {
   void publish_reply(TurnContext& turn, const FinalAnswer& answer);
   void emit_segment(TurnContext& turn, const std::string& text, bool last, const FinalAnswer* answer);
   void publish_turn(const std::string& user_id, const std::string& session_id, const std::string& role,
-                    const std::string& text, bool session_end);
+                    const std::string& text, bool session_end, DialogueSink* out = nullptr);
   void end_sessions(const std::vector<SessionManager::Change>& changes);
   std::string new_id(const std::string& prefix);
-  void set_status(AgentState state, const std::string& user_id, const std::string& session_id);
+  void set_status(AgentState state, const std::string& user_id, const std::string& session_id,
+                  DialogueSink* out = nullptr);
 
   AgentConfig config_;
   LlmPort& llm_;
