@@ -19,6 +19,7 @@ nadine_library(nadine_animation
 nadine_unit_test(animation_test
   SOURCES
     test/viseme_test.cpp
+    test/thinking_test.cpp
     test/timeline_test.cpp
     test/speech_test.cpp
     test/lip_sync_test.cpp

@@ -98,3 +98,7 @@ animation:
     blink_close_ms: 60                   # closing is faster than opening
     blink_hold_ms: 30
     blink_open_ms: 110
+  thinking:                              # agent status thinking: confirmed end of turn -> first word
+    backchannel_after_ms: 700            # after a statement, an answer this late gets a small nod; 0 = never
+    backchannel_category: agreement      # gesture clips of this category (configs/gestures)
+    backchannel_intensity: 0.0           # 0 = the smallest amplitude scaling of the clip

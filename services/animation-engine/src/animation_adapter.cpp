@@ -14,6 +14,7 @@ AnimationAdapter::~AnimationAdapter() {
   affect_.reset();
   users_.reset();
   status_.reset();
+  utterances_.reset();
   {
     std::lock_guard<std::mutex> lock(queue_mutex_);
     stopping_ = true;
@@ -118,6 +119,13 @@ Result<std::unique_ptr<AnimationAdapter>> AnimationAdapter::create(std::shared_p
       });
   if (!status) return status.error();
   self->status_ = std::move(status).value();
+  // The user's confirmed turn: a statement earns a nod while a late answer is found, a question not.
+  auto utterances = dds::Subscriber<nadine::Utterance>::create(
+      participant, dds::topics::kUtterance, [raw](const nadine::Utterance& u) {
+        if (u.is_final()) raw->engine_.on_user_utterance(u.text());
+      });
+  if (!utterances) return utterances.error();
+  self->utterances_ = std::move(utterances).value();
   return self;
 }
 
@@ -164,6 +172,16 @@ void AnimationAdapter::publish(const TickResult& result) {
     msg.viseme(ev.viseme);
     msg.stamp(ev.stamp);
     msg.audio_offset_ns(ev.audio_offset_ns);
+    speech_->write(msg);
+  }
+  // The body while the agent thinks rides on the same topic, with no response id (README).
+  for (const auto& b : result.body) {
+    nadine::RobotSpeech msg;
+    msg.response_id("");
+    msg.state(b.kind);
+    msg.text(b.detail);
+    msg.stamp(b.stamp);
+    msg.audio_offset_ns(static_cast<std::int64_t>(b.elapsed_ms * 1e6));
     speech_->write(msg);
   }
 }

@@ -42,6 +42,7 @@ class AnimationAdapter {
   std::unique_ptr<dds::Subscriber<nadine::AffectState>> affect_;
   std::unique_ptr<dds::Subscriber<nadine::UserState>> users_;
   std::unique_ptr<dds::Subscriber<nadine::AgentStatus>> status_;
+  std::unique_ptr<dds::Subscriber<nadine::Utterance>> utterances_;
   nadine::AnimationFrame frame_msg_;  // channel names filled once, values per tick
 
   // Segments are synthesised on this thread, not on the DDS listener thread.

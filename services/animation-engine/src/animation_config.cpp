@@ -150,6 +150,14 @@ AnimationConfig read_animation_config(ConfigNode node) {
   read_gestures(node.child("gestures"), c.gestures);
   read_gaze(node.child("gaze"), c.gaze);
   read_idle(node.child("idle"), c.idle);
+  {
+    ConfigNode t = node.child("thinking");
+    t.get("backchannel_after_ms", c.thinking.backchannel_after_ms, 0.0, 10000.0);
+    t.get("backchannel_category", c.thinking.backchannel_category);
+    if (c.thinking.backchannel_category.empty()) t.fail("backchannel_category", "must name a gesture category");
+    t.get("backchannel_intensity", c.thinking.backchannel_intensity, 0.0, 1.0);
+    t.finish();
+  }
   node.finish();
   return c;
 }

@@ -156,6 +156,42 @@ void AnimationEngine::on_agent_status(AgentState state) {
   pending_status_ = state;
 }
 
+void AnimationEngine::on_user_utterance(const std::string& text) {
+  std::lock_guard<realtime::PiMutex> lock(mutex_);
+  pending_user_text_ = text;
+}
+
+namespace {
+const char* agent_state_name(AgentState s) {
+  switch (s) {
+    case AgentState::kIdle: return "idle";
+    case AgentState::kListening: return "listening";
+    case AgentState::kThinking: return "thinking";
+    case AgentState::kSpeaking: return "speaking";
+  }
+  return "idle";
+}
+}  // namespace
+
+bool looks_like_question(const std::string& text) {
+  const auto last = text.find_last_not_of(" \t\r\n");
+  if (last == std::string::npos) return false;
+  if (text[last] == '?') return true;
+  std::string first;
+  for (char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (std::isalpha(c) || c == '\'') {
+      first += static_cast<char>(std::tolower(c));
+    } else if (!first.empty()) {
+      break;
+    }
+  }
+  static const char* const openers[] = {"what", "who", "whom", "whose", "where", "when", "why", "how", "which",
+                                        "is", "are", "was", "were", "do", "does", "did", "can", "could", "will",
+                                        "would", "should", "shall", "have", "has", "may", "might", "am"};
+  return std::any_of(std::begin(openers), std::end(openers), [&](const char* w) { return first == w; });
+}
+
 void AnimationEngine::interrupt() {
   std::lock_guard<realtime::PiMutex> lock(mutex_);
   pending_interrupt_ = true;
@@ -228,6 +264,10 @@ void AnimationEngine::apply_inputs_locked(Nanos now) {
     expression_.set_affect(affect_, now);
     idle_.set_arousal(affect_.mood.arousal);
   }
+  if (pending_user_text_) {
+    last_user_statement_ = !looks_like_question(*pending_user_text_);
+    pending_user_text_.reset();
+  }
   if (pending_status_) {
     const AgentState previous = agent_state_;
     agent_state_ = *pending_status_;
@@ -242,6 +282,14 @@ void AnimationEngine::apply_inputs_locked(Nanos now) {
       if (const auto* clip = gesture_player_.choose("thinking", "", now)) {
         gesture_player_.play(*clip, now, 1.0, affect_.intensity, affect_.mood.arousal);
       }
+      thinking_since_ = now;
+      const bool nod = last_user_statement_ && config_.thinking.backchannel_after_ms > 0;
+      backchannel_due_ = nod ? now + static_cast<Nanos>(config_.thinking.backchannel_after_ms * 1e6) : -1;
+      body_events_.push_back(BodyEvent{"thinking", "gaze aversion up/sideways", 0.0, now});
+    } else if (previous == AgentState::kThinking && agent_state_ != AgentState::kThinking && thinking_since_ >= 0) {
+      body_events_.push_back(BodyEvent{"thinking_end", std::string("status ") + agent_state_name(agent_state_),
+                                       to_millis(now - thinking_since_), now});
+      thinking_since_ = backchannel_due_ = -1;
     }
   }
   for (const auto& [response_id, stamp] : pending_reanchor_) {
@@ -392,6 +440,7 @@ TickResult AnimationEngine::tick(Nanos now) {
 void AnimationEngine::tick(Nanos now, TickResult& out) {
   out.audio.clear();
   out.events.clear();
+  out.body.clear();
   std::lock_guard<realtime::PiMutex> lock(mutex_);
   const Nanos period = tick_period();
   Nanos elapsed = last_tick_ < 0 ? period : now - last_tick_;
@@ -400,6 +449,18 @@ void AnimationEngine::tick(Nanos now, TickResult& out) {
   last_tick_ = now;
 
   apply_inputs_locked(now);
+  if (backchannel_due_ >= 0 && now >= backchannel_due_ && agent_state_ == AgentState::kThinking) {
+    // The answer is late: acknowledge what was said with a small nod.
+    backchannel_due_ = -1;
+    if (const auto* clip = gesture_player_.choose(config_.thinking.backchannel_category, "", now)) {
+      gesture_player_.play(*clip, now, 1.0, static_cast<float>(config_.thinking.backchannel_intensity), 0.0f);
+      body_events_.push_back(BodyEvent{"backchannel", clip->name, to_millis(now - thinking_since_), now});
+    }
+  }
+  if (!body_events_.empty()) {
+    out.body.insert(out.body.end(), body_events_.begin(), body_events_.end());
+    body_events_.clear();
+  }
   schedule_locked(now, out.events);
   if (pending_interrupt_) {
     pending_interrupt_ = false;

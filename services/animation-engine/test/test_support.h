@@ -33,6 +33,7 @@ struct Recording {
   std::vector<Frame> frames;
   std::vector<AudioChunk> audio;
   std::vector<SpeechEvent> events;
+  std::vector<BodyEvent> body;
 };
 
 // Ticks the engine at its period from `start` for `duration`, appending everything it produced.
@@ -44,6 +45,7 @@ inline Nanos run(AnimationEngine& engine, Nanos start, Nanos duration, Recording
     rec.frames.push_back(r.frame);
     for (auto& a : r.audio) rec.audio.push_back(std::move(a));
     for (auto& e : r.events) rec.events.push_back(std::move(e));
+    for (auto& b : r.body) rec.body.push_back(std::move(b));
   }
   return t;
 }

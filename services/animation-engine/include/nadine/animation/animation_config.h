@@ -28,6 +28,15 @@ struct SpeechConfig {
   bool replace_on_new_response = true; // a new response_id interrupts the one playing
 };
 
+// The body while the agent thinks (agent status `thinking`: from the confirmed end of the user's
+// turn to the first word of the answer). The gaze averts up/sideways at once (gaze.think_*); after
+// a statement (not a question) an answer later than `backchannel_after_ms` gets a small nod.
+struct ThinkingConfig {
+  double backchannel_after_ms = 700;          // 0 = never
+  std::string backchannel_category = "agreement";  // gesture clips of this category
+  double backchannel_intensity = 0.0;         // 0 = the clip's smallest amplitude scaling
+};
+
 struct AnimationConfig {
   std::string rig_file = "configs/robots/nadine.yaml";  // relative to the project root
   std::string gestures_dir = "configs/gestures";
@@ -40,6 +49,7 @@ struct AnimationConfig {
   GestureConfig gestures;
   GazeConfig gaze;
   IdleConfig idle;
+  ThinkingConfig thinking;
 };
 
 // Reads the `animation:` section; every key range-checked, unknown keys rejected. Throws ConfigError.

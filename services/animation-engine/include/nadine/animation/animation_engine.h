@@ -81,10 +81,23 @@ struct Frame {
   Viseme viseme = Viseme::kSil;        // the lip-sync layer's viseme at this frame
 };
 
+// What the body does while the agent thinks, for the dashboard and the spy (animation/body_event).
+struct BodyEvent {
+  std::string kind;     // thinking (gaze aversion begins) | backchannel (a nod: the answer is late) | thinking_end
+  std::string detail;   // thinking: where the eyes go; backchannel: the clip; thinking_end: what ended it
+  double elapsed_ms = 0;  // since thinking began
+  Nanos stamp = 0;
+};
+
+// A question ("where do you live", "... ?") gets no nod while the answer is found: a nod says
+// "I heard what you told me".
+bool looks_like_question(const std::string& text);
+
 struct TickResult {
   Frame frame;
   std::vector<AudioChunk> audio;
   std::vector<SpeechEvent> events;
+  std::vector<BodyEvent> body;
 };
 
 class AnimationEngine {
@@ -103,6 +116,8 @@ class AnimationEngine {
   void on_user(const UserUpdate& user);
   void on_user_gone(const std::string& user_id);
   void on_agent_status(AgentState state);
+  // The user's confirmed utterance (perception/utterance final): statement or question.
+  void on_user_utterance(const std::string& text);
   // Barge-in: speech and lips fade out (within speech.interrupt_fade_ms and lip_sync.interrupt_fade_ms).
   void interrupt();
   // The audio sink reports the real playback start of a response: re-anchor its visemes.
@@ -175,6 +190,12 @@ class AnimationEngine {
   std::uint32_t frame_seq_ = 0;
   std::uint32_t chunk_seq_ = 0;
   Nanos last_tick_ = -1;
+  // Thinking.
+  std::optional<std::string> pending_user_text_;
+  bool last_user_statement_ = true;
+  Nanos thinking_since_ = -1;
+  Nanos backchannel_due_ = -1;
+  std::vector<BodyEvent> body_events_;
 };
 
 }  // namespace nadine::animation
