@@ -80,6 +80,7 @@ Uses uses_in_code() {
       if (path.find("/test/") != std::string::npos || path.find("/bench/") != std::string::npos) continue;
       if (!only_file.empty() && entry.path().filename() != only_file) continue;
       if (only_file.empty() && entry.path().filename() == "bench_e2e.cpp") continue;
+      if (only_file.empty() && entry.path().filename() == "bench_turn_taking.cpp") continue;
       scan(read(entry.path()), identity, uses);
     }
   };
@@ -88,6 +89,7 @@ Uses uses_in_code() {
   }
   scan_dir(root / "tools/demo", "nadine-demo");
   scan_dir(root / "tools/demo", "nadine-bench-e2e", "bench_e2e.cpp");
+  scan_dir(root / "tools/demo", "nadine-bench-turn-taking", "bench_turn_taking.cpp");
   // The CLI's commands name their participants "nadine-status", "nadine-chat", "nadine-say".
   {
     const std::string s = read(root / "tools/cli/src/commands.cpp");

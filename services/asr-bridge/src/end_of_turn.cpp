@@ -45,10 +45,30 @@ bool leaves_turn_open(const std::string& w) {
                     "not", "going", "want", "wanted", "think", "mean", "guess"});
 }
 
+// A clause that depends on a main one still to come: "if it rains", "when I was young",
+// "before I forget".
+bool opens_subordinate_clause(const std::string& w) {
+  return one_of(w, {"if", "when", "whenever", "while", "although", "though", "unless", "until", "because", "since",
+                    "before", "after", "once", "as", "whether"});
+}
+
+// Openers of a phrase that is rarely a whole turn on its own: "in the morning", "last summer",
+// "to be honest", "my sister".
+bool opens_phrase(const std::string& w) {
+  return one_of(w, {"in", "on", "at", "after", "before", "during", "for", "with", "from", "to", "by", "about",
+                    "last", "next", "every", "my", "your", "his", "her", "our", "their", "the", "a", "an", "this",
+                    "that", "these", "those", "some", "when", "if"});
+}
+
+bool is_auxiliary(const std::string& w) {
+  return one_of(w, {"is", "are", "was", "were", "do", "does", "did", "can", "could", "will", "would", "should",
+                    "shall", "have", "has", "had", "may", "might", "am", "'s", "must"});
+}
+
 bool opens_question(const std::string& w) {
-  return one_of(w, {"what", "who", "whom", "whose", "where", "when", "why", "how", "which", "is", "are", "was",
-                    "were", "do", "does", "did", "can", "could", "will", "would", "should", "shall", "have",
-                    "has", "may", "might", "am", "tell"});
+  // Yes/no questions open with the auxiliary; wh-questions are told apart above.
+  return one_of(w, {"is", "are", "was", "were", "do", "does", "did", "can", "could", "will", "would", "should",
+                    "shall", "have", "has", "may", "might", "am", "tell"});
 }
 
 }  // namespace
@@ -74,7 +94,18 @@ TextCue classify_transcript(std::string_view text) {
   if (end == ',' || end == '-' || end == ';' || end == ':') return TextCue::kIncomplete;
   if (leaves_turn_open(words.back()) && !(words.size() == 1 && one_of(words.back(), {"no", "well"})))
     return TextCue::kIncomplete;
-  if (end == '?' || opens_question(words.front())) return TextCue::kQuestion;
+  if (end == '?') return TextCue::kQuestion;
+  const std::string& first = words.front();
+  // "when is breakfast" asks; "when I was young" waits for its main clause.
+  const bool wh_question = words.size() >= 2 && one_of(first, {"when", "where", "how", "what", "who", "why", "which"}) &&
+                           (is_auxiliary(words[1]) || one_of(words[1], {"about", "much", "many", "long", "old", "far", "often"}));
+  if (wh_question || (words.size() == 1 && one_of(first, {"why", "how", "what", "where", "when", "who"})))
+    return TextCue::kQuestion;
+  if (end != '.' && end != '!') {
+    if (opens_subordinate_clause(first) && words.size() <= 5) return TextCue::kIncomplete;
+    if (opens_phrase(first) && words.size() <= 3) return TextCue::kIncomplete;
+  }
+  if (opens_question(first)) return TextCue::kQuestion;
   return TextCue::kComplete;
 }
 

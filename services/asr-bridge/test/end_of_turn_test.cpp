@@ -133,6 +133,23 @@ TEST_CASE("transcripts are classified as complete, question or unfinished", "[en
       {"no", TextCue::kComplete},
       {"well", TextCue::kComplete},
       {"AND", TextCue::kIncomplete},
+      // A subordinate clause or a short phrase waits for the rest of the sentence.
+      {"when i was young", TextCue::kIncomplete},
+      {"if it rains tomorrow", TextCue::kIncomplete},
+      {"before i forget", TextCue::kIncomplete},
+      {"after lunch", TextCue::kIncomplete},
+      {"in the morning", TextCue::kIncomplete},
+      {"last summer", TextCue::kIncomplete},
+      {"to be honest", TextCue::kIncomplete},
+      {"my sister", TextCue::kIncomplete},
+      {"if it rains tomorrow we will stay at home", TextCue::kComplete},
+      {"in the morning i drink coffee", TextCue::kComplete},
+      {"When I was young.", TextCue::kComplete},
+      {"when is breakfast", TextCue::kQuestion},
+      {"where is the station", TextCue::kQuestion},
+      {"how much is it", TextCue::kQuestion},
+      {"what about tomorrow", TextCue::kQuestion},
+      {"why", TextCue::kQuestion},
   };
   for (const auto& row : rows) {
     INFO(row.text);

@@ -509,6 +509,9 @@ int run(const Options& opt) {
   auto turns = nadine::dds::Subscriber<nadine::DialogueTurn>::create(*participant, nadine::dds::topics::kDialogueTurn).value();
   auto utterances = nadine::dds::Publisher<nadine::Utterance>::create(*participant, nadine::dds::topics::kUtterance).value();
   auto speech = nadine::dds::Subscriber<nadine::RobotSpeech>::create(*participant, nadine::dds::topics::kRobotSpeech).value();
+  // Its own queue: the first sound of each answer (robot_speech started, stamped with the play time
+  // of its first sample) against the end of the visitor's speech, without taking events from `speech`.
+  auto first_sound = nadine::dds::Subscriber<nadine::RobotSpeech>::create(*participant, nadine::dds::topics::kRobotSpeech).value();
   // Typed visitors are written here; seen ones are read from vision.
   std::unique_ptr<nadine::dds::Publisher<nadine::UserState>> people;
   std::unique_ptr<nadine::dds::Subscriber<nadine::UserState>> seen;
@@ -667,6 +670,7 @@ int run(const Options& opt) {
     }  // stale segments from an earlier step
     const auto start = SteadyClock::now();
     Reply reply;
+    nadine::Nanos speech_end = 0;  // the end of the visitor's speech (kSay), on the monotonic clock
     bool expects_reply = !step.expect.empty();
     const std::string user = id_of(step.user);
     switch (step.kind) {
@@ -754,9 +758,11 @@ int run(const Options& opt) {
             }
             talked_over.reset();
           }
+          speech_end = u->end();
           reply = collect_reply(*responses, u->user_id().to_string(), u->utterance_id(), heard_at, timeout);
         } else {
           const nadine::Utterance u = utterance(user, step.text);
+          speech_end = u.end();
           utterances->write(u);
           reply = collect_reply(*responses, user, u.utterance_id(), start, timeout);
         }
@@ -816,8 +822,15 @@ int run(const Options& opt) {
       for (std::size_t i = 0; i < reply.tools.size(); ++i) {
         std::printf(" | tool %s%s", reply.tools[i].c_str(), reply.tool_errors[i].empty() ? "" : (" (" + reply.tool_errors[i] + ")").c_str());
       }
-      std::printf(" | first segment %.0f ms, done %.0f ms, agent %.0f ms]\033[0m\n", reply.first_segment_ms, reply.done_ms,
+      std::printf(" | first segment %.0f ms, done %.0f ms, agent %.0f ms", reply.first_segment_ms, reply.done_ms,
                   reply.agent_total_ms);
+      if (speech_end > 0 && !reply.last_spoken.empty()) {
+        const auto began = first_sound->wait_for([&](const nadine::RobotSpeech& e) {
+          return e.response_id() == reply.response_id && e.state() == "started";
+        }, 10s);
+        if (began) std::printf(" | end of speech -> first audio %.0f ms", static_cast<double>(began->stamp() - speech_end) / 1e6);
+      }
+      std::printf("]\033[0m\n");
     } else {
       std::printf("\033[1mrobot:\033[0m (nothing within %.0f s)\n", scenario->timeout_s);
     }
