@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
       log::info("controller {}: {} on {} at {} baud", c.name, to_string(c.protocol), c.port, c.baud);
     }
     for (const std::string& note : rig.notes) log::warn("rig: {}", note);
+    ctx.config_read();  // --check-config ends here: the config and the rig file are read, no serial port opened
 
     ActuatorBridge bridge(std::move(rig), config, SystemClock::instance());
     auto adapter = ActuatorAdapter::create(ctx.participant(), bridge);

@@ -11,12 +11,14 @@ int main(int argc, char** argv) {
     auto llm = nadine::agent::make_grpc_llm(config.llm_address);
     auto tools = nadine::agent::make_grpc_tools(config.tools_address);
     auto memory = nadine::agent::make_grpc_memory(config.memory_address);
-    ctx.activate();  // --check-config ends here: no journal is opened by a check
+    ctx.config_read();  // --check-config ends here: no journal is opened by a check
     auto adapter = nadine::agent::AgentAdapter::create(ctx.participant(), config, *llm, *tools, *memory, ctx.data_dir());
     if (!adapter) {
       nadine::log::error("cannot start: {}", adapter.error().message);
       return 1;
     }
+    // Active once its reader of perception/utterance exists: nadine say and chat wait for this.
+    ctx.activate();
     nadine::log::info("llm {}, tools {}, memory {}; tools {}, memory {}, knowledge {}, affect {}; contextualise {}, journal {} turns",
                       config.llm_address, config.tools_address, config.memory_address, config.use_tools ? "on" : "off",
                       config.use_memory ? "on" : "off", config.use_knowledge ? "on" : "off", config.use_affect ? "on" : "off",

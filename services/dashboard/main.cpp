@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
   return nadine::dds::run_service(argc, argv, "dashboard", [](nadine::dds::ServiceContext& ctx) {
     using namespace nadine::dashboard;
     const DashboardConfig config = read_dashboard_config(ctx.config().child("dashboard"));  // ConfigError -> exit 2
+    ctx.config_read();  // --check-config ends here: the port is not bound
     DashboardState state(config, nadine::SystemClock::instance());
     FaceCrops crops(nadine::SystemClock::instance());
     auto adapter = DashboardAdapter::create(ctx.participant(), state, &crops);

@@ -2,6 +2,7 @@
 // 2 Hz heartbeat on system/heartbeat.
 //   llm-gateway [--config FILE] [--domain N] [--log-level L] [--check-config] [--listen HOST:PORT]
 // Environment: NADINE_LLM_URL, NADINE_LLM_KEY or OPENAI_API_KEY, NADINE_LLM_MODEL.
+#include <CLI/CLI.hpp>
 #include <string>
 
 #include "nadine/common/log.h"
@@ -11,17 +12,10 @@
 #include "nadine/llm/llm_service_adapter.h"
 
 int main(int argc, char** argv) {
-  return nadine::dds::run_service(argc, argv, "llm-gateway", [](nadine::dds::ServiceContext& ctx) {
-    const auto& rest = ctx.args().rest;
-    std::string listen;
-    for (std::size_t i = 0; i < rest.size(); ++i) {
-      if (rest[i] == "--listen" && i + 1 < rest.size()) {
-        listen = rest[++i];
-      } else {
-        nadine::log::error("unknown argument '{}' (llm-gateway takes --listen HOST:PORT)", rest[i]);
-        return 2;
-      }
-    }
+  std::string listen;  // --listen HOST:PORT overrides llm.listen
+  return nadine::dds::run_service(
+      argc, argv, "llm-gateway",
+      [&listen](nadine::dds::ServiceContext& ctx) {
     nadine::ConfigNode section = ctx.config().child("llm");
     // The reflex brain introduces itself with the robot's name unless its section says otherwise.
     const bool named = section.child("reflex").has("robot_name");
@@ -50,5 +44,9 @@ int main(int argc, char** argv) {
         s.calls, s.errors, s.retries, s.cancelled, s.fallbacks, s.prompt_tokens, s.completion_tokens,
         s.mean_first_token_ms());
     return 0;
-  });
+      },
+      [&listen](CLI::App& app) {
+        app.add_option("--listen", listen, "HOST:PORT to serve on (default: llm.listen; port 0: one the OS picks)")
+            ->type_name("HOST:PORT");
+      });
 }

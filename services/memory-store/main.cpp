@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
     using namespace nadine;
     auto node = ctx.config().child("memory");
     memory::MemoryConfig config = memory::read_memory_config(node);
+    ctx.config_read();  // --check-config ends here: the store is not opened, the port not bound
     if (std::filesystem::path(config.data_dir).is_relative())
       config.data_dir = (std::filesystem::path(ctx.data_dir()) / config.data_dir).string();
     log::info("memory config: data_dir {}, embedder {}, k {}, fusion {}, windows {}/{}", config.data_dir,

@@ -8,20 +8,14 @@
 #include "nadine/tool_hub/tool_hub.h"
 #include "nadine/tool_hub/tool_hub_adapter.h"
 
+#include <CLI/CLI.hpp>
 #include <string>
 
 int main(int argc, char** argv) {
-  return nadine::dds::run_service(argc, argv, "tool-hub", [](nadine::dds::ServiceContext& ctx) {
-    const auto& rest = ctx.args().rest;
-    std::string listen;
-    for (std::size_t i = 0; i < rest.size(); ++i) {
-      if (rest[i] == "--listen" && i + 1 < rest.size()) {
-        listen = rest[++i];
-      } else {
-        nadine::log::error("unknown argument '{}' (tool-hub takes --listen HOST:PORT)", rest[i]);
-        return 2;
-      }
-    }
+  std::string listen;  // --listen HOST:PORT overrides tools.listen
+  return nadine::dds::run_service(
+      argc, argv, "tool-hub",
+      [&listen](nadine::dds::ServiceContext& ctx) {
     nadine::tool_hub::ToolsConfig config = nadine::tool_hub::read_tools_config(ctx.config().child("tools"));
     nadine::tool_hub::apply_tool_environment(config);
     if (!listen.empty()) config.listen = listen;
@@ -49,5 +43,9 @@ int main(int argc, char** argv) {
     server->server->shutdown(std::chrono::seconds(2));
     nadine::log::info("stopped");
     return 0;
-  });
+      },
+      [&listen](CLI::App& app) {
+        app.add_option("--listen", listen, "HOST:PORT to serve on (default: tools.listen; port 0: one the OS picks)")
+            ->type_name("HOST:PORT");
+      });
 }

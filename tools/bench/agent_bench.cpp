@@ -5,6 +5,7 @@
 //   nadine bench agent [--turns N] [--memories M]
 //
 // Goal (issue 6): under 20 ms p50.
+#include <CLI/CLI.hpp>
 #include <unistd.h>
 
 #include <algorithm>
@@ -81,17 +82,18 @@ int main(int argc, char** argv) {
   int turns = 300, memories = 200, llm_ms = 0;
   std::string contextualise = "auto";
   bool refer_back = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--refer-back") refer_back = true;
-    else if (i + 1 < argc && a == "--turns") turns = std::stoi(argv[++i]);
-    else if (i + 1 < argc && a == "--memories") memories = std::stoi(argv[++i]);
-    else if (i + 1 < argc && a == "--llm-ms") llm_ms = std::stoi(argv[++i]);
-    else if (i + 1 < argc && a == "--contextualise") contextualise = argv[++i];
-    else {
-      std::fprintf(stderr, "usage: nadine-bench-agent [--turns N] [--memories N] [--llm-ms MS] [--contextualise always|auto|never] [--refer-back]\n");
-      return 2;
-    }
+  CLI::App app("the agent's turn loop with an in-process memory store and a scripted LLM", "nadine bench agent");
+  app.add_option("--turns", turns, "turns to run")->capture_default_str()->check(CLI::Range(1, 1000000));
+  app.add_option("--memories", memories, "memories stored first")->capture_default_str()->check(CLI::Range(0, 10000000));
+  app.add_option("--llm-ms", llm_ms, "scripted LLM latency")->capture_default_str()->check(CLI::Range(0, 600000));
+  app.add_option("--contextualise", contextualise, "query rewriting")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"always", "auto", "never"}));
+  app.add_flag("--refer-back", refer_back, "turns that refer back to earlier ones");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
   }
   const auto dir = std::filesystem::temp_directory_path() / ("nadine-bench-agent-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);

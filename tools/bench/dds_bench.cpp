@@ -14,6 +14,7 @@
 // --secure: the cost of DDS Security instead. For each size the wrapper pair runs twice in the same
 // run, plain and secured (a keystore made for the run by tools/security: PKI-DH, Access-Permissions,
 // AES-GCM-GMAC, the robot's governance — discovery, liveliness and data encrypted, RTPS signed).
+#include <CLI/CLI.hpp>
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -347,13 +348,18 @@ int main(int argc, char** argv) {
   double duration = 10, rate = 30;
   int domain = 87;
   bool secure = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "pong" && i + 2 < argc) return run_pong(argv[i + 1], std::stoi(argv[i + 2]));
-    if (a == "--duration" && i + 1 < argc) duration = std::stod(argv[++i]);
-    if (a == "--rate" && i + 1 < argc) rate = std::stod(argv[++i]);
-    if (a == "--domain" && i + 1 < argc) domain = std::stoi(argv[++i]);
-    if (a == "--secure") secure = true;
+  // `pong ADDR DOMAIN`: the peer process this benchmark starts itself.
+  if (argc == 4 && std::string(argv[1]) == "pong") return run_pong(argv[2], std::stoi(argv[3]));
+  CLI::App app("round-trip latency of the DDS wrapper beside raw Fast DDS and Cyclone's ddsperf, two processes",
+               "nadine bench dds");
+  app.add_option("--duration", duration, "seconds per case")->capture_default_str()->check(CLI::Range(0.1, 3600.0));
+  app.add_option("--rate", rate, "pings per second")->capture_default_str()->check(CLI::Range(0.1, 100000.0));
+  app.add_option("--domain", domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 232));
+  app.add_flag("--secure", secure, "the same with DDS Security on (a keystore made for the run)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
   }
   if (secure) return run_secure(argv[0], domain, rate, duration);
   std::printf("# DDS round trip on loopback, %.0f Hz, %.0f s per case, reliable, two processes\n", rate, duration);

@@ -1,5 +1,22 @@
-# The `nadine` CLI: up (supervisor), status, chat, say, and dispatch to nadine-* programs.
+# The `nadine` CLI: up (supervisor), status, chat, say, check-config, and dispatch to nadine-* programs.
 nadine_library(nadine_supervisor SOURCES src/supervisor.cpp)
-nadine_executable(nadine SOURCES src/main.cpp src/commands.cpp DEPS nadine_supervisor nadine_dds)
+nadine_library(nadine_launch_plan SOURCES src/launch_plan.cpp DEPS nadine_common)
+# The whole-file config check: every section through its service's reader (tools may link services).
+nadine_library(nadine_config_check SOURCES src/config_check.cpp
+  DEPS nadine_launch_plan nadine_actuator nadine_affect nadine_agent nadine_animation nadine_asr nadine_dashboard
+       nadine_llm nadine_memory nadine_sensor_gateway nadine_tools nadine_vision)
+nadine_executable(nadine-check-config SOURCES src/check_config_main.cpp DEPS nadine_config_check)
+nadine_executable(nadine SOURCES src/main.cpp src/commands.cpp src/agent_link_adapter.cpp src/mesh_lock.cpp
+  DEPS nadine_supervisor nadine_launch_plan nadine_dds)
 target_include_directories(nadine PRIVATE include)
 nadine_unit_test(supervisor_test SOURCES test/supervisor_test.cpp DEPS nadine_supervisor)
+nadine_unit_test(config_check_test SOURCES test/config_check_test.cpp DEPS nadine_config_check)
+# The CLI and the services as a user runs them (issue 19): children of the test, each binary in its
+# own network namespace.
+nadine_dds_test(cli_args_test SOURCES test/cli_args_test.cpp TIMEOUT 240 LABELS cli)
+nadine_dds_test(cli_mesh_test SOURCES test/cli_mesh_test.cpp TIMEOUT 420 LABELS "cli;system")
+foreach(_t cli_args_test cli_mesh_test)
+  if(TARGET ${_t})
+    add_dependencies(${_t} nadine nadine-check-config)
+  endif()
+endforeach()

@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "nadine/common/config.h"
 #include "nadine/common/log.h"
 
 #ifndef NADINE_DDS_CONFIG_DIR
@@ -20,13 +21,14 @@ void use_loopback_profiles_by_default() {
 }
 
 int resolve_domain_id(int configured) {
-  if (const char* env = std::getenv("NADINE_DOMAIN")) {
-    try {
-      const int id = std::stoi(env);
-      if (id >= 0 && id <= 232) return id;
-    } catch (const std::exception&) {
-    }
-    log::warn("NADINE_DOMAIN='{}' is not a domain id in [0, 232]; using {}", env, configured);
+  if (const char* env = std::getenv("NADINE_DOMAIN"); env && *env) {
+    // The whole value must be a number in range: "abc", "-1", "300" and "7x" are mistakes, and a
+    // mistake that silently meant domain 0 would join the wrong robot.
+    const std::string text = env;
+    const bool digits = text.size() <= 3 && text.find_first_not_of("0123456789") == std::string::npos;
+    const int id = digits ? std::stoi(text) : -1;
+    if (id < 0 || id > 232) throw ConfigError("NADINE_DOMAIN='" + text + "' is not a domain id in [0, 232]");
+    return id;
   }
   return configured;
 }

@@ -1,8 +1,11 @@
 #include "nadine/dds/service_node.h"
 
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "nadine/common/clock.h"
@@ -12,31 +15,61 @@
 
 namespace nadine::dds {
 
-ServiceArgs parse_service_args(int argc, char** argv) {
+std::optional<ServiceArgs> parse_service_args(int argc, char** argv, const std::string& service, int& exit_code,
+                                              const ExtraOptions& extra) {
   ServiceArgs args;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* flag) -> std::string {
-      if (i + 1 >= argc) throw ConfigError(std::string(flag) + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--config") {
-      args.config_path = value("--config");
-    } else if (a == "--domain") {
-      args.domain = std::stoi(value("--domain"));
-    } else if (a == "--log-level") {
-      args.log_level = value("--log-level");
-    } else if (a == "--check-config") {
-      args.check_config = true;
-    } else if (a == "--help" || a == "-h") {
-      std::printf("usage: %s [--config FILE] [--domain N] [--log-level LEVEL] [--check-config] ...\n", argv[0]);
-      std::exit(0);
-    } else {
-      args.rest.push_back(a);
-    }
+  CLI::App app("the " + service + " service of the Nadine robot (README.md of services/" + service + ")", service);
+  app.add_option("--config", args.config_path, "the robot config (default: $NADINE_CONFIG, else configs/default.yaml)")
+      ->type_name("FILE");
+  app.add_option("--domain", args.domain, "DDS domain id (default: $NADINE_DOMAIN, else robot.domain)")
+      ->type_name("N")
+      ->check(CLI::Range(0, 232));
+  app.add_option("--log-level", args.log_level, "log level (default: robot.log_level)")
+      ->type_name("LEVEL")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}));
+  app.add_flag("--check-config", args.check_config,
+               "read and validate the whole config file, then exit 0 (valid) or 2 (not); binds, opens and writes nothing");
+  if (extra) extra(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    exit_code = app.exit(e) == 0 ? 0 : 2;  // help went to stdout, an error to stderr
+    return std::nullopt;
   }
   return args;
 }
+
+namespace {
+
+std::filesystem::path executable_dir() {
+  std::error_code ec;
+  const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path(".") : self.parent_path();
+}
+
+// The rest of the file, every section through every service's reader: nadine-check-config beside
+// this executable (a service cannot link the other services' readers). 0 valid, 2 not.
+int check_whole_file(const std::string& service, const std::string& config_path) {
+  const std::string checker = (executable_dir() / "nadine-check-config").string();
+  if (::access(checker.c_str(), X_OK) != 0) {
+    std::printf("%s: section checked; %s is not built, the other sections were not\n", service.c_str(),
+                checker.c_str());
+    return 0;
+  }
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const char* argv[] = {checker.c_str(), "--config", config_path.c_str(), "--quiet", nullptr};
+    ::execv(checker.c_str(), const_cast<char**>(argv));
+    _exit(127);
+  }
+  int status = 0;
+  if (pid < 0 || ::waitpid(pid, &status, 0) != pid) return 2;
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : 2;
+}
+
+}  // namespace
 
 Heartbeat::Heartbeat(std::shared_ptr<Participant> participant, std::string service)
     : participant_(std::move(participant)), service_(std::move(service)), started_unix_ns_(wall_clock_now()) {
@@ -93,21 +126,36 @@ ServiceContext::ServiceContext(std::string service, ServiceArgs args, ConfigNode
       config_(std::move(config)),
       robot_(std::move(robot)),
       config_path_(std::move(config_path)),
-      participant_(participant),
-      heartbeat_(participant, service_) {
-  heartbeat_.set_state(LifecycleState::kInactive);
+      participant_(participant) {
+  if (participant_) heartbeat_ = std::make_unique<Heartbeat>(participant_, service_);
+  set_state(LifecycleState::kInactive);
 }
 
 namespace {
 struct ConfigChecked {};
 }  // namespace
 
-void ServiceContext::activate() {
-  if (args_.check_config) throw ConfigChecked{};
-  heartbeat_.set_state(LifecycleState::kActive);
+std::shared_ptr<Participant> ServiceContext::participant() {
+  // Under --check-config the participant is the first thing that would bind a port: the check of
+  // this service's section ends here, as at config_read().
+  if (!participant_) throw ConfigChecked{};
+  return participant_;
 }
 
-std::string ServiceContext::data_dir() const { return resolve_data_dir(robot_, config_path_); }
+void ServiceContext::config_read() {
+  if (args_.check_config) throw ConfigChecked{};
+}
+
+void ServiceContext::activate() {
+  if (args_.check_config) throw ConfigChecked{};
+  set_state(LifecycleState::kActive);
+}
+
+std::string ServiceContext::data_dir() const {
+  // resolve_data_dir creates the folder, and a check writes nothing: the check ends here.
+  if (args_.check_config) throw ConfigChecked{};
+  return resolve_data_dir(robot_, config_path_);
+}
 
 void ServiceContext::spin(const std::function<void()>& tick, std::chrono::milliseconds period) {
   auto next = std::chrono::steady_clock::now();
@@ -123,11 +171,15 @@ void ServiceContext::spin(const std::function<void()>& tick, std::chrono::millis
   }
 }
 
-int run_service(int argc, char** argv, const std::string& service, const std::function<int(ServiceContext&)>& body) {
+int run_service(int argc, char** argv, const std::string& service, const std::function<int(ServiceContext&)>& body,
+                const ExtraOptions& extra) {
   use_loopback_profiles_by_default();
-  install_stop_handlers();
   try {
-    ServiceArgs args = parse_service_args(argc, argv);
+    int exit_code = 0;
+    std::optional<ServiceArgs> parsed = parse_service_args(argc, argv, service, exit_code, extra);
+    if (!parsed) return exit_code;
+    ServiceArgs args = std::move(*parsed);
+    install_stop_handlers();
     const std::string path = resolve_config_path(args.config_path);
     ConfigNode root = load_robot_config(path);
     RobotConfig robot = read_robot_config(root.child("robot"));
@@ -140,6 +192,19 @@ int run_service(int argc, char** argv, const std::string& service, const std::fu
     dds_section.finish();
     security::configure_process(keystore, path, service);
     const int domain = args.domain ? *args.domain : resolve_domain_id(robot.domain);
+    if (args.check_config) {
+      // No participant, no heartbeat: a check binds no port and joins no mesh.
+      ServiceContext context(service, std::move(args), root, robot, path, nullptr);
+      try {
+        body(context);
+        std::fprintf(stderr, "%s: --check-config: the service ended before config_read()\n", service.c_str());
+        return 1;
+      } catch (const ConfigChecked&) {
+      }
+      const int whole = check_whole_file(service, path);
+      if (whole == 0) std::printf("%s: config %s is valid\n", service.c_str(), path.c_str());
+      return whole;
+    }
     log::info("starting: config {}, domain {}, pid {}", path, domain, ::getpid());
     auto participant = Participant::create(domain, service);
     if (!participant) {
@@ -151,8 +216,7 @@ int run_service(int argc, char** argv, const std::string& service, const std::fu
     try {
       code = body(context);
     } catch (const ConfigChecked&) {
-      std::printf("%s: config %s is valid\n", service.c_str(), path.c_str());
-      return 0;
+      return 0;  // not reached: check_config is false here
     }
     context.set_state(LifecycleState::kFinalized);
     log::info("stopped (exit {})", code);

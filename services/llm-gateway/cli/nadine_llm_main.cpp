@@ -4,6 +4,8 @@
 #include <grpcpp/grpcpp.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -45,8 +47,8 @@ const ToolSpec kTools[] = {
      R"({"type":"object","properties":{"query":{"type":"string"},"lang":{"type":"string"}},"required":["query","lang"],"additionalProperties":false})"},
 };
 
-void usage() {
-  std::cerr << "usage: nadine-llm chat \"TEXT\" [--server ADDR] [--direct] [--system TEXT] [--model M] [--json]\n"
+void usage(std::ostream& out = std::cerr) {
+  out << "usage: nadine-llm chat \"TEXT\" [--server ADDR] [--direct] [--system TEXT] [--model M] [--json]\n"
                "                       [--tools] [--timeout-ms N]\n"
                "       nadine-llm embed \"TEXT\"... [--server ADDR] [--direct]\n"
                "  --server ADDR  the llm-gateway (default 127.0.0.1:50051)\n"
@@ -61,6 +63,13 @@ double ms_since(Clock::time_point t) { return std::chrono::duration<double, std:
 }  // namespace
 
 int main(int argc, char** argv) {
+  // --help / -h anywhere: the usage, exit 0, nothing sent.
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h" || (i == 1 && std::string(argv[i]) == "help")) {
+      usage(std::cout);
+      return 0;
+    }
+  }
   if (argc < 3) {
     usage();
     return 2;
@@ -85,7 +94,16 @@ int main(int argc, char** argv) {
     else if (arg == "--model") model = value();
     else if (arg == "--json") structured = true;
     else if (arg == "--tools") with_tools = true;
-    else if (arg == "--timeout-ms") timeout_ms = std::stoi(value());
+    else if (arg == "--timeout-ms") {
+      const std::string text = value();
+      char* end = nullptr;
+      const long parsed = std::strtol(text.c_str(), &end, 10);
+      if (text.empty() || *end != '\0' || parsed <= 0 || parsed > 3600000) {
+        std::fprintf(stderr, "nadine-llm: --timeout-ms: '%s' is not a number of milliseconds in [1, 3600000]\n", text.c_str());
+        return 2;
+      }
+      timeout_ms = static_cast<int>(parsed);
+    }
     else if (arg.rfind("--", 0) == 0) {
       usage();
       return 2;

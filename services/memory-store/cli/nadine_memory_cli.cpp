@@ -3,7 +3,9 @@
 #include <grpcpp/grpcpp.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
+#include <set>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +15,7 @@
 
 #include "memory.grpc.pb.h"
 #include "nadine/common/config.h"
+#include "nadine/common/robot_config.h"
 #include "nadine/common/log.h"
 #include "nadine/memory/document_text.h"
 #include "nadine/memory/memory_store.h"
@@ -24,15 +27,18 @@ namespace v1 = nadine::memory::v1;
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: nadine-memory [--config FILE] [--data-dir DIR] [--server ADDR] COMMAND ...
+constexpr const char* kUsage = R"(usage: nadine-memory [--config FILE] [--data-dir DIR | --server ADDR] COMMAND ...
   ingest PATH                 knowledge documents (.md .markdown .txt .html .htm; a folder is walked)
   search QUERY [--user U] [--k N] [--json]
   list USER [--limit N]       a user's episodic segments
   export USER                 JSON of everything kept about a person (direct mode)
   forget USER                 delete every trace of a person
   stats
---config FILE reads its `memory:` section; --data-dir overrides memory.data_dir.
---server ADDR (e.g. 127.0.0.1:50061) talks to a running memory-store instead of the data dir.
+Which memory: --server ADDR talks to that memory-store over gRPC; --data-dir DIR opens that
+folder directly. With neither, the running memory-store at memory.listen of the config
+(127.0.0.1:50053 by default) when one answers, else memory.data_dir opened directly, resolved
+as the memory-store resolves it: relative to robot.data_dir (the repository's var/ for
+configs/default.yaml). --config FILE: default $NADINE_CONFIG, else configs/default.yaml.
 )";
 
 struct Options {
@@ -317,47 +323,59 @@ int run_server(const Options& o) {
 
 }  // namespace
 
+// The store the live robot uses: memory.listen answering a health check within a second.
+bool store_answers(const std::string& address) {
+  auto channel = nadine::rpc::make_channel(address);
+  return channel->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(1));
+}
+
 int main(int argc, char** argv) {
   nadine::log::init("nadine-memory", "warn");
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::cerr << a << " needs a value\n" << kUsage;
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    try {
-      if (a == "--config") o.config_file = next();
-      else if (a == "--data-dir") o.data_dir = next();
-      else if (a == "--server") o.server = next();
-      else if (a == "--user") o.user = next();
-      else if (a == "--k") o.k = std::stoi(next());
-      else if (a == "--limit") o.limit = std::stoi(next());
-      else if (a == "--json") o.json = true;
-      else if (a == "-h" || a == "--help") return std::cout << kUsage, 0;
-      else if (a.size() > 1 && a[0] == '-' && a[1] == '-') return std::cerr << "unknown option " << a << "\n" << kUsage, 2;
-      else o.positional.push_back(a);
-    } catch (const std::exception&) {
-      std::cerr << "bad value for " << a << "\n";
-      return 2;
-    }
+  CLI::App app("nadine memory: the robot's memory (knowledge and what people told it)", "nadine memory");
+  app.footer(kUsage);
+  app.add_option("--config", o.config_file, "the robot config")->type_name("FILE");
+  auto* data_dir = app.add_option("--data-dir", o.data_dir, "open this memory folder directly")->type_name("DIR");
+  app.add_option("--server", o.server, "a running memory-store, e.g. 127.0.0.1:50053")
+      ->type_name("ADDR")
+      ->excludes(data_dir);
+  app.add_option("--user", o.user, "search: one person's memories only")->type_name("U");
+  app.add_option("--k", o.k, "search: how many passages (0: memory.k)")->check(CLI::Range(0, 100));
+  app.add_option("--limit", o.limit, "list: at most this many segments")->check(CLI::Range(1, 1000000));
+  app.add_flag("--json", o.json, "search: JSON output");
+  app.add_option("COMMAND", o.positional, "ingest PATH | search QUERY | list USER | export USER | forget USER | stats")
+      ->required();
+  app.positionals_at_end(false);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
   }
-  if (o.positional.empty()) return std::cerr << kUsage, 2;
-  if (o.k < 0 || o.k > 100) return std::cerr << "--k must be in [0, 100]\n", 2;
+  static const std::set<std::string> kCommands = {"ingest", "search", "list", "export", "forget", "stats"};
+  if (!kCommands.count(o.positional[0])) {
+    std::cerr << "nadine-memory: unknown command '" << o.positional[0] << "'\n" << kUsage;
+    return 2;
+  }
   if (!o.server.empty()) return run_server(o);
   MemoryConfig config;
-  if (!o.config_file.empty()) {
-    try {
-      auto root = nadine::ConfigNode::load_file(o.config_file);
-      auto node = root.child("memory");
-      config = read_memory_config(node);
-    } catch (const nadine::ConfigError& e) {
-      std::cerr << "nadine-memory: " << e.what() << "\n";
-      return 2;
-    }
+  std::string data_base;
+  try {
+    const std::string path = nadine::resolve_config_path(o.config_file);
+    auto root = nadine::load_robot_config(path);
+    const nadine::RobotConfig robot = nadine::read_robot_config(root.child("robot"));
+    config = read_memory_config(root.child("memory"));
+    // The same place the memory-store uses (services/memory-store/main.cpp): relative to the
+    // robot's data directory, which is relative to the config's repository.
+    if (o.data_dir.empty() && fs::path(config.data_dir).is_relative())
+      config.data_dir = (fs::path(nadine::resolve_data_dir(robot, path)) / config.data_dir).string();
+  } catch (const nadine::ConfigError& e) {
+    std::cerr << "nadine-memory: config error: " << e.what() << "\n";
+    return 2;
+  }
+  if (o.data_dir.empty() && o.positional[0] != "export" && store_answers(config.listen)) {
+    std::cerr << "(the running memory-store at " << config.listen << ")\n";
+    o.server = config.listen;
+    return run_server(o);
   }
   return run_direct(o, config);
 }

@@ -1,5 +1,7 @@
 #include "nadine/tool_hub/tool_hub.h"
 
+#include <nlohmann/json.hpp>
+
 #include "nadine/common/log.h"
 #include "nadine/tool_hub/news_tool.h"
 #include "nadine/tool_hub/sanitizer.h"
@@ -80,6 +82,11 @@ InvokeResult ToolHub::invoke(const std::string& name, const std::string& argumen
       for (const auto& t : tools_) names += (names.empty() ? "" : ", ") + t->definition().name;
       out = ToolOutput::failure(ToolError::kBadArguments,
                                 "There is no tool called \"" + sanitize_field(name, 60) + "\"; the tools are " + names + ".");
+    } else if (!arguments_json.empty() && !nlohmann::json::parse(arguments_json, nullptr, false).is_object()) {
+      // The request is wrong whatever the tool's state: say so before "offline", which would send
+      // the caller to retry later with the same broken arguments.
+      out = ToolOutput::failure(ToolError::kBadArguments, "The arguments of " + tool->definition().name +
+                                                              " must be a JSON object, like {\"location\": \"Geneva\"}.");
     } else if (!tool->enabled()) {
       out = ToolOutput::failure(ToolError::kOffline, tool->offline_sentence());
     } else {

@@ -103,6 +103,18 @@ TEST_CASE("gRPC Invoke with garbage arguments or an unknown tool is a clean erro
   CHECK(s.env.hub->invoke("news", std::string("{\"query\":\"\xFF\xFE\"}")).error == "bad_arguments");
 }
 
+TEST_CASE("arguments that are not a JSON object are bad_arguments even when the tool is offline") {
+  // Issue 19: `nadine tools call weather '{bad json'` answered "offline", sending the caller to
+  // retry later with the same broken request.
+  ServiceEnv s(false);
+  grpc::Status status;
+  CHECK(s.invoke("weather", "{bad json", &status).error() == "bad_arguments");
+  CHECK(status.ok());
+  CHECK(s.invoke("news", "[1, 2]", &status).error() == "bad_arguments");
+  // Well-formed arguments to an offline tool still say offline.
+  CHECK(s.invoke("weather", R"({"location":"Geneva","days":1})", &status).error() == "offline");
+}
+
 TEST_CASE("gRPC server has the health service on") {
   ServiceEnv s(false);
   CHECK(s.running.server->raw()->GetHealthCheckService() != nullptr);

@@ -1,6 +1,7 @@
 // actuator-sim: the swap-in robot. Opens one pseudo-terminal per controller of the rig, links each
 // controller's `port` path to it, speaks Maestro / DYNAMIXEL 2.0 / Nadine framed protocol, moves
 // simulated servos and records their trajectory.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -17,21 +18,6 @@
 #endif
 
 namespace {
-
-void usage() {
-  std::cout << "usage: actuator-sim [--rig FILE] [--link-dir DIR] [--paths-file FILE] [--record FILE.csv|FILE.jsonl]\n"
-               "                    [--rate HZ] [--tau-ms MS] [--servo-rate UNITS_PER_S] [--duration S]\n"
-               "  --rig         rig joint map (default configs/robots/nadine_joints.yaml, or under $NADINE_SOURCE_DIR)\n"
-               "  --link-dir    put the port links in DIR/<controller> instead of each controller's `port`\n"
-               "  --paths-file  write '<controller> <pty slave> <link>' lines there once the ports are up\n"
-               "  --record      trajectory: t,controller,joint,device_target,output,position,flags\n"
-               "  --rate        servo integration and recording rate, default 200 Hz\n"
-               "  --tau-ms      servo time constant, default 40 ms\n"
-               "  --servo-rate  servo top speed in normalised units/s, default 12\n"
-               "  --duration    stop after S seconds (default: run until SIGINT/SIGTERM)\n"
-               "  --publish-hz  DDS sim/actuator_state rate, default 25, 0 = off (builds with DDS only)\n"
-               "  --domain      DDS domain (default NADINE_DOMAIN or 0)\n";
-}
 
 std::string default_rig() {
   const std::string local = "configs/robots/nadine_joints.yaml";
@@ -52,38 +38,37 @@ int main(int argc, char** argv) {
   double publish_hz = 25;
   int domain = 0;
   actuator_sim::SimulatorConfig config;
+  bool check_config = false;
+  std::string robot_config;  // `nadine up` hands every child the robot config; the simulator needs only its rig
+  CLI::App app("actuator-sim: the swap-in robot; one pseudo-terminal per controller of the rig, linked at each "
+               "controller's `port`, speaking Maestro / DYNAMIXEL 2.0 / Nadine framed protocol",
+               "actuator-sim");
+  app.add_option("--rig", rig_file, "rig joint map (default configs/robots/nadine_joints.yaml, or under $NADINE_SOURCE_DIR)")
+      ->capture_default_str();
+  app.add_option("--link-dir", link_dir, "put the port links in DIR/<controller> instead of each controller's `port`");
+  app.add_option("--paths-file", paths_file, "write '<controller> <pty slave> <link>' lines there once the ports are up");
+  app.add_option("--record", config.record_path, "trajectory (.csv or .jsonl): t,controller,joint,device_target,output,position,flags");
+  app.add_option("--rate", config.rate_hz, "servo integration and recording rate, Hz")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 100000.0));
+  double tau_ms = config.servo.tau_s * 1000.0;
+  app.add_option("--tau-ms", tau_ms, "servo time constant, ms")->capture_default_str()->check(CLI::Range(0.001, 60000.0));
+  app.add_option("--servo-rate", config.servo.max_rate, "servo top speed in normalised units/s")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 1e6));
+  app.add_option("--duration", duration_s, "stop after S seconds (0: run until SIGINT/SIGTERM)")->check(CLI::Range(0.0, 1e9));
+  app.add_option("--publish-hz", publish_hz, "DDS sim/actuator_state rate, 0 = off (builds with DDS only)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10000.0));
+  app.add_option("--domain", domain, "DDS domain (default NADINE_DOMAIN or 0)")->check(CLI::Range(0, 232));
+  app.add_option("--config", robot_config, "the robot config (ignored: the rig is --rig)")->type_name("FILE");
+  app.add_flag("--check-config", check_config, "read the rig file and exit 0 (valid) or 2; opens no terminal");
   try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string arg = argv[i];
-      auto value = [&]() -> std::string {
-        if (i + 1 >= argc) throw std::invalid_argument(arg + " needs a value");
-        return argv[++i];
-      };
-      if (arg == "--rig") rig_file = value();
-      else if (arg == "--link-dir") link_dir = value();
-      else if (arg == "--paths-file") paths_file = value();
-      else if (arg == "--record") config.record_path = value();
-      else if (arg == "--rate") config.rate_hz = std::stod(value());
-      else if (arg == "--tau-ms") config.servo.tau_s = std::stod(value()) / 1000.0;
-      else if (arg == "--servo-rate") config.servo.max_rate = std::stod(value());
-      else if (arg == "--duration") duration_s = std::stod(value());
-      else if (arg == "--publish-hz") publish_hz = std::stod(value());
-      else if (arg == "--domain") domain = std::stoi(value());
-      // `nadine up` hands every child the robot config; the simulator needs only its rig.
-      else if (arg == "--config") (void)value();
-      else if (arg == "-h" || arg == "--help") {
-        usage();
-        return 0;
-      } else {
-        throw std::invalid_argument("unknown option " + arg);
-      }
-    }
-    if (!(config.servo.tau_s > 0) || !(config.servo.max_rate > 0)) throw std::invalid_argument("--tau-ms and --servo-rate must be > 0");
-  } catch (const std::exception& e) {
-    std::cerr << "actuator-sim: " << e.what() << "\n";
-    usage();
-    return 2;
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
   }
+  config.servo.tau_s = tau_ms / 1000.0;
 
   servo::RigConfig rig;
   try {
@@ -91,6 +76,10 @@ int main(int argc, char** argv) {
   } catch (const ConfigError& e) {
     std::cerr << "actuator-sim: " << e.what() << "\n";
     return 2;
+  }
+  if (check_config) {
+    std::cout << "actuator-sim: rig " << rig_file << " is valid\n";
+    return 0;
   }
   if (!link_dir.empty()) {
     for (auto& c : rig.controllers) c.port = link_dir + "/" + c.name;

@@ -7,13 +7,20 @@
 #include <algorithm>
 #include <csignal>
 
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <iostream>
 #include <map>
 #include <mutex>
 #include <random>
+#include <set>
+#include <thread>
 #include <sstream>
 
+#include "nadine/cli/agent_link.h"
+#include "nadine/cli/launch_plan.h"
+#include "nadine/cli/mesh_lock.h"
 #include "nadine/cli/supervisor.h"
 #include "nadine/common/clock.h"
 #include "nadine/common/lifecycle.h"
@@ -27,51 +34,35 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct CommonArgs {
-  std::string config_path;
-  int domain = -1;
-  std::string user = "u-guest";
-  std::string name;
-  std::vector<std::string> positional;
-  std::map<std::string, std::string> flags;
-};
-
-CommonArgs parse(int argc, char** argv, const std::vector<std::string>& value_flags) {
-  CommonArgs a;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) throw ConfigError(arg + " needs a value");
-      return argv[++i];
-    };
-    if (arg == "--config") {
-      a.config_path = value();
-    } else if (arg == "--domain") {
-      a.domain = std::stoi(value());
-    } else if (arg == "--user") {
-      a.user = value();
-    } else if (arg == "--name") {
-      a.name = value();
-    } else if (std::find(value_flags.begin(), value_flags.end(), arg) != value_flags.end()) {
-      a.flags[arg] = value();
-    } else if (arg.rfind("--", 0) == 0) {
-      a.flags[arg] = "1";
-    } else {
-      a.positional.push_back(arg);
-    }
-  }
-  if (a.user.size() > 11) throw ConfigError("--user: user ids are at most 11 characters");
-  return a;
+int domain_of(const CommonOptions& common, const RobotConfig& robot) {
+  return common.domain ? *common.domain : dds::resolve_domain_id(robot.domain);
 }
 
-std::shared_ptr<dds::Participant> participant_for(const CommonArgs& args, const std::string& name) {
-  const std::string path = resolve_config_path(args.config_path);
+std::shared_ptr<dds::Participant> participant_for(const CommonOptions& common, const std::string& name) {
+  const std::string path = resolve_config_path(common.config_path);
   ConfigNode root = load_robot_config(path);
   const RobotConfig robot = read_robot_config(root.child("robot"));
-  const int domain = args.domain >= 0 ? args.domain : dds::resolve_domain_id(robot.domain);
-  auto p = dds::Participant::create(domain, name);
+  auto p = dds::Participant::create(domain_of(common, robot), name);
   if (!p) throw std::runtime_error(p.error().describe());
   return p.value();
+}
+
+// Runs a program to its end with this process's stdout and stderr; its exit code (127: no such
+// program, 1: it was killed).
+int run_to_end(const std::vector<std::string>& argv) {
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  int status = 0;
+  if (pid < 0 || waitpid(pid, &status, 0) != pid) return 1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
 }
 
 std::string new_id(const std::string& prefix) {
@@ -107,13 +98,17 @@ nadine::UserState make_presence(const std::string& user, const std::string& name
   return s;
 }
 
-void print_response(const nadine::RobotResponse& r) {
-  std::printf("\033[1mrobot:\033[0m %s", r.text().c_str());
+void print_response(const nadine::RobotResponse& r, bool color) {
+  const char* bold = color ? "\033[1m" : "";
+  const char* dim = color ? "\033[2m" : "";
+  const char* reset = color ? "\033[0m" : "";
+  std::printf("%srobot:%s %s", bold, reset, r.text().c_str());
   if (r.is_last_segment()) {
-    std::printf("  \033[2m[%s %.2f | %s", r.appraisal().emotion().c_str(), r.appraisal().intensity(),
+    std::printf("  %s[%s %.2f | %s", dim, r.appraisal().emotion().c_str(), r.appraisal().intensity(),
                 r.category().c_str());
-    for (const auto& t : r.tool_calls()) std::printf(" | tool %s%s", t.name().c_str(), t.error().empty() ? "" : (" (" + t.error() + ")").c_str());
-    std::printf(" | %.0f ms]\033[0m", r.timings().total_ms());
+    for (const auto& t : r.tool_calls())
+      std::printf(" | tool %s%s", t.name().c_str(), t.error().empty() ? "" : (" (" + t.error() + ")").c_str());
+    std::printf(" | %.0f ms]%s", r.timings().total_ms(), reset);
   }
   std::printf("\n");
   std::fflush(stdout);
@@ -212,93 +207,136 @@ class KnowledgeLoader {
   bool done_ = false;
 };
 
-int command_up(int argc, char** argv, const fs::path& bin_dir) {
-  CommonArgs args = parse(argc, argv, {"--only", "--keystore", "--knowledge"});
+int command_up(const UpOptions& options, const fs::path& bin_dir) {
   // --keystore DIR: DDS Security and gRPC TLS for every child (they inherit NADINE_KEYSTORE).
-  if (args.flags.count("--keystore")) setenv("NADINE_KEYSTORE", fs::absolute(args.flags["--keystore"]).c_str(), 1);
-  const std::string path = resolve_config_path(args.config_path);
+  if (!options.keystore.empty()) setenv("NADINE_KEYSTORE", fs::absolute(options.keystore).c_str(), 1);
+  const std::string path = resolve_config_path(options.common.config_path);
+  // The whole file first, every section through its service's reader: a typo anywhere stops the
+  // start here, before anything runs, instead of leaving a mesh without the service it breaks.
+  const fs::path checker = bin_dir / "nadine-check-config";
+  if (fs::exists(checker)) {
+    if (run_to_end({checker.string(), "--config", path, "--quiet"}) != 0) {
+      std::fprintf(stderr, "nadine up: %s has errors (above); nothing started\n", path.c_str());
+      return 2;
+    }
+  } else {
+    std::fprintf(stderr, "nadine up: %s is not built: the config is not checked before the start\n", checker.c_str());
+  }
   ConfigNode root = load_robot_config(path);
-  ConfigNode section = root.child("services");
-  int grace_ms = 5000;
-  section.get("grace_ms", grace_ms, 100, 60000);
+  const RobotConfig robot = read_robot_config(root.child("robot"));
+  const int domain = domain_of(options.common, robot);
+  const LaunchPlan plan = read_launch_plan(root.child("services"));
   // The knowledge base loaded into memory-store once it is up: `services.knowledge` (a folder or
   // a file; relative to the config file; default `knowledge` beside it, i.e. configs/knowledge/),
   // `--knowledge PATH` overrides, `--no-knowledge` skips.
-  std::string knowledge = "knowledge";
-  section.get("knowledge", knowledge);
-  if (args.flags.count("--knowledge")) knowledge = args.flags["--knowledge"];
-  fs::path knowledge_path = knowledge;
-  if (knowledge_path.is_relative() && !args.flags.count("--knowledge"))
-    knowledge_path = fs::absolute(path).parent_path() / knowledge_path;
+  const bool knowledge_flag = !options.knowledge.empty();
+  fs::path knowledge_path = knowledge_flag ? options.knowledge : plan.knowledge;
+  if (knowledge_path.is_relative() && !knowledge_flag) knowledge_path = fs::absolute(path).parent_path() / knowledge_path;
   std::string memory_listen = "127.0.0.1:50053";
   root.child("memory").get("listen", memory_listen);
-  std::vector<ChildSpec> children;
   std::vector<std::string> only;
-  if (args.flags.count("--only")) {
-    std::stringstream s(args.flags["--only"]);
-    for (std::string item; std::getline(s, item, ',');) only.push_back(item);
-  }
-  for (ConfigNode item : section.items("launch")) {
-    ChildSpec spec;
-    std::vector<std::string> extra;
-    if (item.yaml().IsScalar()) {
-      spec.name = item.yaml().as<std::string>();
-    } else {
-      item.require("name", spec.name);
-      item.get("args", extra);
-      item.get("restart", spec.restart);
-      item.finish();
+  {
+    std::stringstream s(options.only);
+    for (std::string item; std::getline(s, item, ',');) {
+      if (item.empty()) continue;
+      const bool known = std::any_of(plan.launch.begin(), plan.launch.end(), [&](const LaunchItem& l) { return l.name == item; });
+      if (!known) throw ConfigError("--only: '" + item + "' is not in services.launch of " + path);
+      only.push_back(item);
     }
-    if (!only.empty() && std::find(only.begin(), only.end(), spec.name) == only.end()) continue;
-    const fs::path exe = bin_dir / spec.name;
+  }
+  std::vector<ChildSpec> children;
+  for (const LaunchItem& item : plan.launch) {
+    if (!only.empty() && std::find(only.begin(), only.end(), item.name) == only.end()) continue;
+    const fs::path exe = bin_dir / item.name;
     if (!fs::exists(exe)) {
-      std::fprintf(stderr, "nadine up: %s is not built yet, skipped\n", spec.name.c_str());
+      std::fprintf(stderr, "nadine up: %s is not built yet, skipped\n", item.name.c_str());
       continue;
     }
-    spec.argv = {exe.string(), "--config", fs::absolute(path).string()};
-    if (args.domain >= 0) spec.argv.insert(spec.argv.end(), {"--domain", std::to_string(args.domain)});
-    spec.argv.insert(spec.argv.end(), extra.begin(), extra.end());
+    ChildSpec spec;
+    spec.name = item.name;
+    spec.restart = item.restart;
+    // The domain always explicit: every child on the domain this supervisor holds the lock of.
+    spec.argv = {exe.string(), "--config", fs::absolute(path).string(), "--domain", std::to_string(domain)};
+    spec.argv.insert(spec.argv.end(), item.args.begin(), item.args.end());
     children.push_back(std::move(spec));
   }
-  section.finish();
   if (children.empty()) {
     std::fprintf(stderr, "nadine up: nothing to launch (services.launch in %s)\n", path.c_str());
     return 1;
   }
+  if (options.check_config) {
+    // Each service as it would be started, arguments included, with --check-config: it reads its
+    // section (and the file) and exits 0 or 2 without binding, opening or writing anything.
+    int failed = 0;
+    for (const ChildSpec& child : children) {
+      std::vector<std::string> argv = child.argv;
+      argv.push_back("--check-config");
+      const int code = run_to_end(argv);
+      if (code != 0) {
+        ++failed;
+        std::fprintf(stderr, "nadine up --check-config: %s: exit %d\n", child.name.c_str(), code);
+      }
+    }
+    if (failed > 0) {
+      std::fprintf(stderr, "nadine up --check-config: %d of %zu services refuse %s\n", failed, children.size(), path.c_str());
+      return 2;
+    }
+    std::printf("nadine up --check-config: %s is valid for all %zu services; nothing started\n", path.c_str(),
+                children.size());
+    return 0;
+  }
+  MeshLock::Holder holder;
+  std::optional<MeshLock> lock = MeshLock::acquire(domain, holder);
+  if (!lock) {
+    std::fprintf(stderr,
+                 "nadine up: a mesh is already running on domain %d (nadine up, pid %d); stop it first, or start this one "
+                 "with --domain N\n",
+                 domain, static_cast<int>(holder.pid));
+    return 1;
+  }
   install_stop_handlers();
-  SupervisorOptions options;
-  options.grace = std::chrono::milliseconds(grace_ms);
-  options.color = isatty(STDOUT_FILENO);
+  SupervisorOptions supervisor_options;
+  supervisor_options.grace = std::chrono::milliseconds(plan.grace_ms);
+  supervisor_options.color = use_color(STDOUT_FILENO);
   const bool memory_launched = std::any_of(children.begin(), children.end(), [](const ChildSpec& c) { return c.name == "memory-store"; });
   std::unique_ptr<KnowledgeLoader> loader;
-  if (memory_launched && !args.flags.count("--no-knowledge") && fs::exists(bin_dir / "nadine-memory")) {
+  if (memory_launched && !options.no_knowledge && fs::exists(bin_dir / "nadine-memory")) {
     if (fs::exists(knowledge_path)) {
       loader = std::make_unique<KnowledgeLoader>(
           std::vector<std::string>{(bin_dir / "nadine-memory").string(), "--server", memory_listen, "ingest",
                                    fs::absolute(knowledge_path).string()},
           std::chrono::seconds(60));
-    } else if (knowledge != "knowledge" || args.flags.count("--knowledge")) {
+    } else if (plan.knowledge_set || knowledge_flag) {
       std::fprintf(stderr, "nadine up: services.knowledge: %s does not exist, no knowledge loaded\n", knowledge_path.c_str());
     }
   }
-  Supervisor supervisor(std::move(children), options, std::cout);
+  std::printf("nadine up: domain %d, config %s\n", domain, path.c_str());
+  std::fflush(stdout);
+  Supervisor supervisor(std::move(children), supervisor_options, std::cout);
   supervisor.start_all();
+  int code = 0;
   while (!stop_requested()) {
     supervisor.poll(100ms);
     if (loader) loader->poll();
+    // A service that refuses its config (exit 2) is not restarted; the robot is not run without it.
+    if (const auto refused = supervisor.config_failure()) {
+      std::fprintf(stderr, "nadine up: %s stopped on a config error (exit 2, its message above); stopping all services\n",
+                   refused->c_str());
+      code = 2;
+      break;
+    }
   }
   loader.reset();
   std::cout << "stopping all services\n";
   supervisor.stop_all();
-  return 0;
+  return code;
 }
 
 // -------------------------------------------------------------------------------------- status
 
-int command_status(int argc, char** argv) {
-  CommonArgs args = parse(argc, argv, {"--wait-ms"});
-  const int wait_ms = args.flags.count("--wait-ms") ? std::stoi(args.flags["--wait-ms"]) : 1500;
-  auto participant = participant_for(args, "nadine-status");
+int command_status(const StatusOptions& options) {
+  const int wait_ms = options.wait_ms;
+  auto participant = participant_for(options.common, "nadine-status");
   auto sub = dds::Subscriber<nadine::Heartbeat>::create(participant, dds::topics::kHeartbeat).value();
   std::map<std::string, nadine::Heartbeat> latest;
   // A newcomer learns of some participants only at their next periodic announcement (1 s in the
@@ -310,7 +348,7 @@ int command_status(int argc, char** argv) {
   auto last_new = start;
   // --verbose: the discovery timeline on stderr (when each writer matched, when each service's
   // first beat arrived), to tell a participant not discovered from a writer that sends nothing.
-  const bool verbose = args.flags.count("--verbose") > 0;
+  const bool verbose = options.verbose;
   int matched = -1;
   while (true) {
     const auto now = std::chrono::steady_clock::now();
@@ -351,20 +389,26 @@ int command_status(int argc, char** argv) {
 
 // ---------------------------------------------------------------------------------------- chat
 
-int command_chat(int argc, char** argv) {
-  CommonArgs args = parse(argc, argv, {});
-  auto participant = participant_for(args, "nadine-chat");
-  auto utterances = dds::Publisher<nadine::Utterance>::create(participant, dds::topics::kUtterance).value();
-  auto presence = dds::Publisher<nadine::UserState>::create(participant, dds::topics::kUserState).value();
+bool use_color(int fd) {
+  const char* no_color = std::getenv("NO_COLOR");
+  return isatty(fd) == 1 && (no_color == nullptr || *no_color == '\0');
+}
+
+int command_chat(const ChatOptions& options) {
+  auto participant = participant_for(options.common, "nadine-chat");
+  const bool color = use_color(STDOUT_FILENO);
   std::mutex print_mutex;
-  auto responses = dds::Subscriber<nadine::RobotResponse>::create(
-                       participant, dds::topics::kRobotResponse,
-                       [&](const nadine::RobotResponse& r) {
-                         if (r.user_id().to_string() != args.user) return;
-                         std::lock_guard lock(print_mutex);
-                         print_response(r);
-                       })
-                       .value();
+  std::set<std::string> unanswered;  // utterance ids sent whose last segment has not come
+  std::condition_variable answered;
+  auto link = AgentLink::create(participant, [&](const nadine::RobotResponse& r) {
+                if (r.user_id().to_string() != options.user) return;
+                std::lock_guard lock(print_mutex);
+                print_response(r, color);
+                if (r.is_last_segment()) {
+                  unanswered.erase(r.utterance_id());
+                  answered.notify_all();
+                }
+              }).value();
   std::string last_mood;
   auto affect = dds::Subscriber<nadine::AffectState>::create(
                     participant, dds::topics::kAffectState,
@@ -373,56 +417,81 @@ int command_chat(int argc, char** argv) {
                       std::lock_guard lock(print_mutex);
                       if (mood == last_mood) return;
                       last_mood = mood;
-                      std::printf("\033[2m(mood: %s; emotion: %s %.2f)\033[0m\n", mood.c_str(), s.emotion().label().c_str(),
-                                  s.emotion().intensity());
+                      std::printf("%s(mood: %s; emotion: %s %.2f)%s\n", color ? "\033[2m" : "", mood.c_str(),
+                                  s.emotion().label().c_str(), s.emotion().intensity(), color ? "\033[0m" : "");
                       std::fflush(stdout);
                     })
                     .value();
-  presence->write(make_presence(args.user, args.name, true));
-  if (!utterances->wait_for_matched(1, 3s)) {
-    std::fprintf(stderr, "(no agent is listening yet on domain %d; lines are sent anyway)\n", participant->domain_id());
+  // The agent first, then the presence (with the name given): it greets a user it knows is there.
+  bool agent_ready = link->wait_for_agent(5s);
+  if (!agent_ready) {
+    std::fprintf(stderr, "(no agent is running yet on domain %d; each line waits for it)\n", participant->domain_id());
   }
-  std::fprintf(stderr, "You are %s. Type a line and press Enter; Ctrl-D ends.\n", args.user.c_str());
+  if (agent_ready) link->send_presence(make_presence(options.user, options.name, true), 3s);
+  std::fprintf(stderr, "You are %s%s%s. Type a line and press Enter; Ctrl-D ends.\n", options.user.c_str(),
+               options.name.empty() ? "" : ", ", options.name.c_str());
+  int unsent = 0;
   for (std::string line; std::getline(std::cin, line);) {
     if (line.empty()) continue;
-    utterances->write(make_utterance(args.user, line));
+    if (!agent_ready) {
+      agent_ready = link->wait_for_agent(60s);
+      if (agent_ready) link->send_presence(make_presence(options.user, options.name, true), 3s);
+    }
+    if (!agent_ready) {
+      std::fprintf(stderr, "nadine chat: no agent on domain %d; not sent: %s\n", participant->domain_id(), line.c_str());
+      ++unsent;
+      continue;
+    }
+    const nadine::Utterance u = make_utterance(options.user, line);
+    {
+      std::lock_guard lock(print_mutex);
+      unanswered.insert(u.utterance_id());
+    }
+    link->send(u);
   }
-  presence->write(make_presence(args.user, args.name, false));
-  utterances->wait_for_acknowledgments(1s);
-  presence->wait_for_acknowledgments(1s);
-  std::this_thread::sleep_for(1500ms);  // let the last reply arrive before the terminal returns
-  return 0;
+  link->wait_for_acknowledgments(2s);
+  {
+    // The replies still on their way arrive before the terminal returns.
+    std::unique_lock lock(print_mutex);
+    answered.wait_for(lock, 15s, [&] { return unanswered.empty(); });
+  }
+  link->send_presence(make_presence(options.user, options.name, false), 1s);
+  return unsent > 0 ? 1 : 0;
 }
 
 // ----------------------------------------------------------------------------------------- say
 
-int command_say(int argc, char** argv) {
-  CommonArgs args = parse(argc, argv, {"--wait-ms"});
-  if (args.positional.empty()) {
-    std::fprintf(stderr, "usage: nadine say TEXT [--user ID] [--wait-ms N]\n");
-    return 2;
-  }
+int command_say(const SayOptions& options) {
   std::string text;
-  for (const auto& p : args.positional) text += (text.empty() ? "" : " ") + p;
-  const int wait_ms = args.flags.count("--wait-ms") ? std::stoi(args.flags["--wait-ms"]) : 15000;
-  auto participant = participant_for(args, "nadine-say");
-  auto utterances = dds::Publisher<nadine::Utterance>::create(participant, dds::topics::kUtterance).value();
-  auto responses = dds::Subscriber<nadine::RobotResponse>::create(participant, dds::topics::kRobotResponse).value();
-  if (!utterances->wait_for_matched(1, 5s)) {
-    std::fprintf(stderr, "nadine say: no agent is listening on domain %d\n", participant->domain_id());
+  for (const auto& word : options.words) text += (text.empty() ? "" : " ") + word;
+  auto participant = participant_for(options.common, "nadine-say");
+  const bool color = use_color(STDOUT_FILENO);
+  std::mutex mutex;
+  std::condition_variable arrived;
+  std::deque<nadine::RobotResponse> responses;
+  auto link = AgentLink::create(participant, [&](const nadine::RobotResponse& r) {
+                std::lock_guard lock(mutex);
+                responses.push_back(r);
+                arrived.notify_all();
+              }).value();
+  if (!link->wait_for_agent(10s)) {
+    std::fprintf(stderr, "nadine say: no agent is running on domain %d (no active agent matched)\n",
+                 participant->domain_id());
     return 1;
   }
-  responses->wait_for_matched(1, 2s);
-  const nadine::Utterance u = make_utterance(args.user, text);
-  utterances->write(u);
-  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(wait_ms);
-  while (std::chrono::steady_clock::now() < end) {
-    auto r = responses->wait_next(100ms);
-    if (!r || r->utterance_id() != u.utterance_id()) continue;
-    print_response(*r);
-    if (r->is_last_segment()) return 0;
+  const nadine::Utterance u = make_utterance(options.user, text);
+  link->send(u);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(options.wait_ms);
+  std::unique_lock lock(mutex);
+  while (true) {
+    if (!arrived.wait_until(lock, end, [&] { return !responses.empty(); })) break;
+    const nadine::RobotResponse r = std::move(responses.front());
+    responses.pop_front();
+    if (r.utterance_id() != u.utterance_id()) continue;
+    print_response(r, color);
+    if (r.is_last_segment()) return 0;
   }
-  std::fprintf(stderr, "nadine say: no complete answer within %d ms\n", wait_ms);
+  std::fprintf(stderr, "nadine say: no complete answer within %d ms\n", options.wait_ms);
   return 1;
 }
 

@@ -136,6 +136,7 @@ void Supervisor::reap() {
     if (clean || !c.spec.restart || (WIFEXITED(status) && WEXITSTATUS(status) == 2)) {
       // Exit 2 is a config error: restarting would only repeat it.
       c.finished = true;
+      if (WIFEXITED(status) && WEXITSTATUS(status) == 2 && !config_failure_) config_failure_ = c.spec.name;
       line(c, how + (clean ? "" : "; not restarted"));
       continue;
     }

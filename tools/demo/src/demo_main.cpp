@@ -932,7 +932,16 @@ int main(int argc, char** argv) {
     else if (a == "--knowledge") opt.knowledge = value();
     else if (a == "--bin-dir") opt.bin_dir = value();
     else if (a == "--data-dir") opt.data_dir = value();
-    else if (a == "--domain") opt.domain = std::atoi(value().c_str());
+    else if (a == "--domain") {
+      // The whole value, an integer in [0, 232]: "abc" or "300" is a mistake, not domain 0.
+      const std::string text = value();
+      const bool digits = !text.empty() && text.size() <= 3 && text.find_first_not_of("0123456789") == std::string::npos;
+      if (!digits || std::stoi(text) > 232) {
+        std::fprintf(stderr, "nadine-demo: --domain: '%s' is not a domain id in [0, 232]\n", text.c_str());
+        return 2;
+      }
+      opt.domain = std::stoi(text);
+    }
     else if (a == "--launch") {
       opt.launch_all = false;
       std::stringstream names(value());
@@ -948,5 +957,10 @@ int main(int argc, char** argv) {
     }
   }
   signal(SIGPIPE, SIG_IGN);
-  return run(opt);
+  try {
+    return run(opt);
+  } catch (const nadine::ConfigError& e) {  // NADINE_DOMAIN=abc, a bad config
+    std::fprintf(stderr, "nadine-demo: %s\n", e.what());
+    return 2;
+  }
 }

@@ -8,7 +8,8 @@ namespace nadine::dds {
 // deployment profile is opted into. Every main() calls this before any DDS call.
 void use_loopback_profiles_by_default();
 
-// The domain id: NADINE_DOMAIN if set and valid, else `configured` (the robot config's robot.domain).
+// The domain id: NADINE_DOMAIN if set, else `configured` (the robot config's robot.domain). A
+// NADINE_DOMAIN that is not an integer in [0, 232] throws ConfigError (exit 2 in every program).
 int resolve_domain_id(int configured);
 
 }  // namespace nadine::dds

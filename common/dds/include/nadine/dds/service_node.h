@@ -5,6 +5,7 @@
 //   int main(int argc, char** argv) {
 //     return nadine::dds::run_service(argc, argv, "affect-engine", [](nadine::dds::ServiceContext& ctx) {
 //       AffectConfig config = read_affect_config(ctx.config.child("affect"));   // configure
+//       ctx.config_read();                         // --check-config ends here: nothing opened yet
 //       AffectAdapter adapter(ctx.participant(), config);
 //       ctx.activate();                                                          // heartbeat says active
 //       ctx.spin([&] { adapter.tick(); }, std::chrono::milliseconds(500));       // until SIGINT/SIGTERM
@@ -24,18 +25,27 @@
 #include "nadine/common/robot_config.h"
 #include "nadine/dds/endpoint.h"
 
+namespace CLI {
+class App;
+}
+
 namespace nadine::dds {
 
 struct ServiceArgs {
   std::string config_path;       // --config FILE
-  std::optional<int> domain;     // --domain N
+  std::optional<int> domain;     // --domain N, in [0, 232]
   std::string log_level;         // --log-level LEVEL
-  bool check_config = false;     // --check-config: read and validate the config, then exit 0
-  std::vector<std::string> rest; // everything else, for the service
+  bool check_config = false;     // --check-config: read and validate the config, then exit 0 or 2
 };
 
-// Parses --config, --domain, --log-level and --help; the rest is left for the service.
-ServiceArgs parse_service_args(int argc, char** argv);
+// A service's own flags (e.g. --listen), added to the one parser every service shares.
+using ExtraOptions = std::function<void(CLI::App&)>;
+
+// Parses --config, --domain, --log-level, --check-config and the service's own flags with CLI11.
+// nullopt when the process should end with `exit_code`: 0 after --help/-h printed the usage, 2
+// after an unknown flag or a bad value was named on stderr.
+std::optional<ServiceArgs> parse_service_args(int argc, char** argv, const std::string& service, int& exit_code,
+                                              const ExtraOptions& extra = {});
 
 class Heartbeat {
  public:
@@ -64,15 +74,24 @@ class ServiceContext {
   ConfigNode& config() { return config_; }
   const RobotConfig& robot() const { return robot_; }
   const std::string& config_path() const { return config_path_; }
-  // The robot's data directory, absolute and created.
+  // The robot's data directory, absolute and created. Under --check-config it ends the check
+  // (creating it would be a write), as config_read() does.
   std::string data_dir() const;
-  std::shared_ptr<Participant> participant() { return participant_; }
+  // The participant. Under --check-config there is none (a check binds no port): asking for it
+  // ends the check, as config_read() does.
+  std::shared_ptr<Participant> participant();
 
-  // The service is configured and starts working. With --check-config the config has been read in
-  // full by now, so the service exits here with status 0.
+  // The service has read its whole section and nothing is opened, bound or written yet. With
+  // --check-config the process ends here: the rest of the file is checked (nadine-check-config)
+  // and it exits 0 or 2. Call it before the first socket, device, file or participant.
+  void config_read();
+  // The service is configured and starts working (a service that did not call config_read()
+  // ends its check here too).
   void activate();
-  void deactivate() { heartbeat_.set_state(LifecycleState::kInactive); }
-  void set_state(LifecycleState state) { heartbeat_.set_state(state); }
+  void deactivate() { set_state(LifecycleState::kInactive); }
+  void set_state(LifecycleState state) {
+    if (heartbeat_) heartbeat_->set_state(state);
+  }
   // Calls `tick` every `period` until SIGINT/SIGTERM (or request_stop()).
   void spin(const std::function<void()>& tick = {}, std::chrono::milliseconds period = std::chrono::milliseconds(100));
 
@@ -83,12 +102,15 @@ class ServiceContext {
   RobotConfig robot_;
   std::string config_path_;
   std::shared_ptr<Participant> participant_;
-  Heartbeat heartbeat_;
+  std::unique_ptr<Heartbeat> heartbeat_;  // none under --check-config
 };
 
 // The whole main(): args, config (a ConfigError exits 2 with file:line: key: message), logging,
 // participant, heartbeat; then `body` configures and runs the service. Exceptions from body are
-// logged and exit 1.
-int run_service(int argc, char** argv, const std::string& service, const std::function<int(ServiceContext&)>& body);
+// logged and exit 1. Under --check-config there is no participant and no heartbeat: body runs up
+// to config_read()/activate(), then the whole file is checked by nadine-check-config beside the
+// executable (every section, through every service's reader).
+int run_service(int argc, char** argv, const std::string& service, const std::function<int(ServiceContext&)>& body,
+                const ExtraOptions& extra = {});
 
 }  // namespace nadine::dds

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <functional>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -42,6 +43,8 @@ class Supervisor {
   pid_t pid_of(const std::string& name) const;   // 0 when not running
   int restarts_of(const std::string& name) const;
   bool all_running() const;
+  // The first child that exited with status 2 (a config error: not restarted), if any.
+  std::optional<std::string> config_failure() const { return config_failure_; }
 
  private:
   struct Child {
@@ -65,6 +68,7 @@ class Supervisor {
   std::vector<Child> children_;
   SupervisorOptions options_;
   std::ostream& out_;
+  std::optional<std::string> config_failure_;
 };
 
 }  // namespace nadine::cli
