@@ -363,7 +363,8 @@ int main(int argc, char** argv) {
     const std::string path = nadine::resolve_config_path(o.config_file);
     auto root = nadine::load_robot_config(path);
     const nadine::RobotConfig robot = nadine::read_robot_config(root.child("robot"));
-    config = read_memory_config(root.child("memory"));
+    nadine::ConfigNode memory_section = root.child("memory");
+    config = read_memory_config(memory_section);
     // The same place the memory-store uses (services/memory-store/main.cpp): relative to the
     // robot's data directory, which is relative to the config's repository.
     if (o.data_dir.empty() && fs::path(config.data_dir).is_relative())

@@ -168,7 +168,8 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   if (app.get_subcommands().empty() || help_cmd->parsed()) {
-    std::cout << app.help();
+    // The formatter, not app.help(): that one shows the selected subcommand's, `help` itself.
+    std::cout << app.get_formatter()->make_help(&app, "nadine", CLI::AppFormatMode::Normal);
     return 0;
   }
   try {

@@ -141,7 +141,7 @@ TEST_CASE("--check-config with the mesh running exits 0 and touches nothing", "[
     std::istringstream lines(calls);
     std::string offending;
     // Writes: any open for writing or creating, other than the terminal and /dev/null.
-    const std::regex write_open(R"(openat\(.*"([^"]*)".*(O_WRONLY|O_RDWR|O_CREAT))");
+    const std::regex write_open(R"re(openat\(.*"([^"]*)".*(O_WRONLY|O_RDWR|O_CREAT))re");
     for (std::string line; std::getline(lines, line);) {
       std::smatch m;
       if (has(line, "bind(") || has(line, "listen(") || has(line, "mkdir") || has(line, "unlink") || has(line, "rename")) {
