@@ -431,6 +431,7 @@ int command_chat(const ChatOptions& options) {
   std::fprintf(stderr, "You are %s%s%s. Type a line and press Enter; Ctrl-D ends.\n", options.user.c_str(),
                options.name.empty() ? "" : ", ", options.name.c_str());
   int unsent = 0;
+  const bool interactive = isatty(STDIN_FILENO) == 1;
   for (std::string line; std::getline(std::cin, line);) {
     if (line.empty()) continue;
     if (!agent_ready) {
@@ -448,12 +449,21 @@ int command_chat(const ChatOptions& options) {
       unanswered.insert(u.utterance_id());
     }
     link->send(u);
+    if (!interactive) {
+      // Lines from a pipe are a script: one turn at a time. Sent at once, each would interrupt the
+      // agent's answer to the one before (a new utterance is a barge-in), and be lost.
+      std::unique_lock lock(print_mutex);
+      answered.wait_for(lock, 30s, [&] { return unanswered.count(u.utterance_id()) == 0; });
+    }
   }
   link->wait_for_acknowledgments(2s);
   {
     // The replies still on their way arrive before the terminal returns.
     std::unique_lock lock(print_mutex);
-    answered.wait_for(lock, 15s, [&] { return unanswered.empty(); });
+    if (!answered.wait_for(lock, 15s, [&] { return unanswered.empty(); })) {
+      std::fprintf(stderr, "nadine chat: %zu line(s) got no complete answer within 15 s\n", unanswered.size());
+      ++unsent;
+    }
   }
   link->send_presence(make_presence(options.user, options.name, false), 1s);
   return unsent > 0 ? 1 : 0;

@@ -32,10 +32,18 @@ std::string read(const fs::path& file) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// Every file and folder under `dir` with its size and modification time.
+// Every file and folder under `dir` with its size and modification time, but the running mesh's
+// data folder and logs and this test's traces (those change under the mesh's own hands; what the
+// checks themselves do is in the strace logs).
 std::map<std::string, std::string> tree(const fs::path& dir) {
   std::map<std::string, std::string> out;
-  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
+  for (auto it = fs::recursive_directory_iterator(dir); it != fs::recursive_directory_iterator(); ++it) {
+    const auto& entry = *it;
+    const std::string name = entry.path().filename().string();
+    if (name == "data" || name == "up.log" || entry.path().extension() == ".strace" || name.rfind("control.", 0) == 0) {
+      if (entry.is_directory()) it.disable_recursion_pending();
+      continue;
+    }
     struct stat st {};
     ::lstat(entry.path().c_str(), &st);
     out[entry.path().string()] = std::to_string(st.st_size) + "@" + std::to_string(st.st_mtim.tv_sec) + "." +
@@ -83,6 +91,34 @@ bool wait_for_agent_heartbeat() {
   return false;
 }
 
+// The lines of an strace log that bind or listen on a socket, create, remove or rename a file or
+// folder, or open one for writing (the terminal and /dev/null aside). Failed calls do not count.
+std::string side_effects(const std::string& calls) {
+  std::istringstream lines(calls);
+  std::string offending;
+  const std::regex write_open(R"re(openat\(.*"([^"]*)".*(O_WRONLY|O_RDWR|O_CREAT))re");
+  for (std::string line; std::getline(lines, line);) {
+    if (has(line, "= -1")) continue;
+    std::smatch m;
+    if (has(line, "bind(") || has(line, "listen(") || has(line, "mkdir") || has(line, "unlink") || has(line, "rename")) {
+      offending += line + "\n";
+    } else if (std::regex_search(line, m, write_open) && m[1] != "/dev/null" && m[1] != "/dev/tty") {
+      offending += line + "\n";
+    }
+  }
+  return offending;
+}
+
+const std::vector<std::string> kTraced = {"bind", "listen", "openat", "mkdir", "mkdirat", "unlink", "unlinkat", "rename", "renameat", "renameat2"};
+
+std::vector<std::string> traced(const fs::path& log, const std::vector<std::string>& command) {
+  std::string calls = "trace=";
+  for (const auto& c : kTraced) calls += (calls.size() > 6 ? "," : "") + c;
+  std::vector<std::string> argv = {"/usr/bin/strace", "-f", "-qq", "-e", calls, "-o", log.string()};
+  argv.insert(argv.end(), command.begin(), command.end());
+  return argv;
+}
+
 }  // namespace
 
 TEST_CASE("50 nadine say in a row to a fresh mesh get 50 answers", "[mesh]") {
@@ -105,6 +141,23 @@ TEST_CASE("50 nadine say in a row to a fresh mesh get 50 answers", "[mesh]") {
   CHECK(answered == 50);
 }
 
+TEST_CASE("nadine chat sends the lines and the name, and waits for the answers", "[mesh]") {
+  REQUIRE(wait_for_agent_heartbeat());
+  const auto r = run({bin("nadine"), "chat", "--config", mesh().config.string(), "--user", "u-chat", "--name", "Mei"}, 60s,
+                     {}, "tell me about this place\nwhat is my name?\n");
+  INFO(r.output);
+  CHECK(r.code == 0);
+  CHECK(has(r.output, "You are u-chat, Mei."));
+  // Each line answered before chat returned (the greeting may come too): piped lines go one turn at
+  // a time, so the second does not interrupt the answer to the first.
+  std::size_t answers = 0;
+  for (std::size_t at = r.output.find("robot:"); at != std::string::npos; at = r.output.find("robot:", at + 1)) ++answers;
+  CHECK(answers >= 2);
+  // The name given with --name reached the agent before the first line.
+  CHECK(has(r.output, "robot: Of course, you are Mei."));
+  CHECK_FALSE(has(r.output, "\033["));
+}
+
 TEST_CASE("a second nadine up on the same domain is refused and says which", "[mesh]") {
   REQUIRE(wait_for_agent_heartbeat());
   const auto second = run({bin("nadine"), "up", "--config", mesh().config.string(), "--no-knowledge"}, 60s);
@@ -119,7 +172,7 @@ TEST_CASE("a second nadine up on the same domain is refused and says which", "[m
 
 TEST_CASE("--check-config with the mesh running exits 0 and touches nothing", "[mesh]") {
   REQUIRE(wait_for_agent_heartbeat());
-  const auto before = tree(mesh().dir / "data");
+  const auto before = tree(mesh().dir);
   const fs::path trace = mesh().dir / "check.strace";
   std::vector<std::vector<std::string>> checks;
   for (const auto& s : kLaunched) checks.push_back({bin(s), "--config", mesh().config.string(), "--check-config"});
@@ -130,31 +183,51 @@ TEST_CASE("--check-config with the mesh running exits 0 and touches nothing", "[
   for (const auto& check : checks) {
     INFO(check.front() << " " << check.back());
     // strace -f: the check and every program it runs (nadine up runs each service's check).
-    std::vector<std::string> argv = {"/usr/bin/strace", "-f", "-qq", "-e", "trace=bind,listen,openat,mkdir,mkdirat,unlink,unlinkat,rename,renameat,renameat2", "-o",
-                                     trace.string()};
-    argv.insert(argv.end(), check.begin(), check.end());
-    const auto r = run(argv, 120s);
+    const auto r = run(traced(trace, check), 120s);
     INFO(r.output);
     CHECK(r.code == 0);
     CHECK(has(r.output, "valid"));
     const std::string calls = read(trace);
-    std::istringstream lines(calls);
-    std::string offending;
-    // Writes: any open for writing or creating, other than the terminal and /dev/null.
-    const std::regex write_open(R"re(openat\(.*"([^"]*)".*(O_WRONLY|O_RDWR|O_CREAT))re");
-    for (std::string line; std::getline(lines, line);) {
-      std::smatch m;
-      if (has(line, "bind(") || has(line, "listen(") || has(line, "mkdir") || has(line, "unlink") || has(line, "rename")) {
-        if (!has(line, "= -1")) offending += line + "\n";
-      } else if (std::regex_search(line, m, write_open) && m[1] != "/dev/null" && m[1] != "/dev/tty" &&
-                 !has(line, "= -1")) {
-        offending += line + "\n";
-      }
-    }
+    CHECK(has(calls, "openat("));  // the trace really saw the program
+    const std::string offending = side_effects(calls);
     INFO(offending);
     CHECK(offending.empty());
   }
-  CHECK(tree(mesh().dir / "data") == before);
+  // Nothing beside the config either (the agent's check used to create <config dir>/var/).
+  CHECK(tree(mesh().dir) == before);
+}
+
+TEST_CASE("nadine memory without --server reads the running store; its help names the port", "[mesh]") {
+  REQUIRE(wait_for_agent_heartbeat());
+  // From a folder of its own: nothing may be resolved against the current directory.
+  const fs::path elsewhere = mesh().dir / "elsewhere";
+  fs::create_directories(elsewhere);
+  const fs::path cwd = fs::current_path();
+  fs::current_path(elsewhere);
+  const auto stats = run({bin("nadine"), "memory", "--config", mesh().config.string(), "stats"}, 60s);
+  fs::current_path(cwd);
+  INFO(stats.output);
+  CHECK(stats.code == 0);
+  CHECK(has(stats.output, "(the running memory-store at 127.0.0.1:50053)"));
+  CHECK(fs::is_empty(elsewhere));  // no ./memory/memory.db made here
+  const auto help = run({bin("nadine"), "memory", "--help"}, 20s);
+  CHECK(help.code == 0);
+  CHECK(has(help.output, "127.0.0.1:50053"));
+  CHECK_FALSE(has(help.output, "50061"));
+}
+
+TEST_CASE("the side-effect detector sees a bind and a write", "[mesh]") {
+  // The control for the check above: a program that binds a port and writes a file is caught.
+  const fs::path trace = mesh().dir / "control.strace";
+  const fs::path written = mesh().dir / "control.txt";
+  const auto r = run(traced(trace, {"/usr/bin/python3", "-c",
+                                    "import socket; s = socket.socket(); s.bind(('127.0.0.1', 0)); open('" +
+                                        written.string() + "', 'w').write('x')"}),
+                     60s);
+  REQUIRE(r.code == 0);
+  const std::string found = side_effects(read(trace));
+  CHECK(has(found, "bind("));
+  CHECK(has(found, written.string()));
 }
 
 TEST_CASE("a config error under nadine up stops the start with the message", "[mesh]") {
