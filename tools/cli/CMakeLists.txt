@@ -15,8 +15,21 @@ nadine_unit_test(config_check_test SOURCES test/config_check_test.cpp DEPS nadin
 # own network namespace.
 nadine_dds_test(cli_args_test SOURCES test/cli_args_test.cpp TIMEOUT 240 LABELS cli)
 nadine_dds_test(cli_mesh_test SOURCES test/cli_mesh_test.cpp TIMEOUT 420 LABELS "cli;system")
-foreach(_t cli_args_test cli_mesh_test)
-  if(TARGET ${_t})
+# The programs the tests run, built by their own folders (some configured after this one: the
+# check runs once every folder is read; a program that is not configured is left out).
+function(_nadine_cli_test_programs)
+  foreach(_t cli_args_test cli_mesh_test)
+    if(NOT TARGET ${_t})
+      continue()
+    endif()
     add_dependencies(${_t} nadine nadine-check-config)
-  endif()
-endforeach()
+    foreach(_p agent affect-engine memory-store dashboard llm-gateway tool-hub actuator-bridge sensor-gateway vision
+               animation-engine asr-bridge actuator-sim nadine-memory nadine-llm nadine-tools nadine-affect
+               nadine-security nadine-demo nadine-bench-dds nadine-bench-agent)
+      if(TARGET ${_p})
+        add_dependencies(${_t} ${_p})
+      endif()
+    endforeach()
+  endforeach()
+endfunction()
+cmake_language(DEFER DIRECTORY ${CMAKE_SOURCE_DIR} CALL _nadine_cli_test_programs)

@@ -111,3 +111,51 @@ TEST_CASE("every service parses the same way: --help, unknown flags, bad values"
   CHECK(has(run({bin("tool-hub"), "--help"}).output, "--listen"));
   CHECK(run({bin("llm-gateway"), "--listen"}).code == 2);
 }
+
+TEST_CASE("the programs behind nadine X: --help prints usage, bad values exit 2") {
+  const std::vector<std::vector<std::string>> helps = {
+      {"security", "--help"}, {"security", "init", "--help"}, {"memory", "--help"}, {"llm", "--help"},
+      {"llm", "chat", "--help"}, {"tools", "--help"},          {"affect", "--help"}, {"bench", "dds", "--help"},
+      {"bench", "agent", "--help"}, {"check-config", "--help"}, {"demo", "--help"},
+  };
+  for (const auto& args : helps) {
+    std::vector<std::string> argv = {bin("nadine")};
+    argv.insert(argv.end(), args.begin(), args.end());
+    INFO(args[0] << " " << args[1]);
+    const auto r = run(argv, std::chrono::seconds(20));
+    INFO(r.output);
+    CHECK(r.code == 0);
+    CHECK((has(r.output, "Usage") || has(r.output, "usage")));
+  }
+  const std::vector<std::vector<std::string>> bad = {
+      {"security", "init", "/nonexistent-nadine-keystore", "--days", "abc"},
+      {"llm", "chat", "hi", "--timeout-ms", "soon"},
+      {"bench", "agent", "--turns", "many"},
+      {"bench", "dds", "--domain", "300"},
+      {"demo", "--domain", "abc"},
+      {"memory", "--bogus", "stats"},
+  };
+  for (const auto& args : bad) {
+    std::vector<std::string> argv = {bin("nadine")};
+    argv.insert(argv.end(), args.begin(), args.end());
+    INFO(args[0] << " " << args[1]);
+    const auto r = run(argv, std::chrono::seconds(20));
+    INFO(r.output);
+    CHECK(r.code == 2);
+    CHECK_FALSE(has(r.output, "stoi"));
+  }
+  const auto sim_help = run({bin("actuator-sim"), "--help"});
+  CHECK(sim_help.code == 0);
+  CHECK(has(sim_help.output, "--check-config"));
+  CHECK(run({bin("actuator-sim"), "--domain", "abc"}).code == 2);
+  CHECK(run({bin("actuator-sim"), "--check-config"}).code == 0);
+}
+
+TEST_CASE("nadine tools call with arguments that are not JSON answers bad_arguments") {
+  // In this process (--direct), with the tools offline as on the embedded defaults: the request is
+  // refused for what it is, not answered "offline".
+  const auto r = run({bin("nadine"), "tools", "call", "weather", "{bad json", "--direct"}, std::chrono::seconds(20));
+  INFO(r.output);
+  CHECK(has(r.output, "bad_arguments"));
+  CHECK_FALSE(has(r.output, "offline"));
+}

@@ -52,6 +52,19 @@ struct Args {
   bool cyclone = false;
 };
 
+// The whole value as a number, or an error naming the flag (not std::stoi's "stoi").
+int whole_number(const std::string& flag, const std::string& text) {
+  std::size_t used = 0;
+  int n = 0;
+  try {
+    n = std::stoi(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (text.empty() || used != text.size()) throw std::invalid_argument(flag + ": '" + text + "' is not a whole number");
+  return n;
+}
+
 Args parse(int argc, char** argv) {
   Args a;
   for (int i = 2; i < argc; ++i) {
@@ -74,10 +87,10 @@ Args parse(int argc, char** argv) {
     } else if (arg == "--start") {
       a.start = value();
     } else if (arg == "--days") {
-      a.days = std::stoi(value());
+      a.days = whole_number("--days", value());
       if (a.days < 1 || a.days > 36500) throw std::invalid_argument("--days must be in [1, 36500]");
     } else if (arg == "--warn-days") {
-      a.warn_days = std::stoi(value());
+      a.warn_days = whole_number("--warn-days", value());
     } else if (arg == "--cyclone") {
       a.cyclone = true;
     } else if (arg == "--grpc-only") {
@@ -214,6 +227,11 @@ int cmd_grants() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // --help / -h anywhere (also after a command): the usage on stdout, exit 0, nothing done.
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h" || (i == 1 && arg == "help")) return usage(), 0;
+  }
   if (argc < 2) return usage();
   const std::string command = argv[1];
   try {
