@@ -22,3 +22,6 @@ nadine_unit_test(actuator_sim_test
     test/servo_model_test.cpp
     test/simulated_controller_test.cpp
   DEPS nadine_actuator_sim)
+# The default rig is found in the source tree when neither the current folder nor the robot
+# config's repository has it.
+target_compile_definitions(actuator-sim PRIVATE NADINE_SOURCE_DIR="${NADINE_SOURCE_DIR}")

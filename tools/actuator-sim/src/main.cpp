@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -19,11 +20,28 @@
 
 namespace {
 
-std::string default_rig() {
-  const std::string local = "configs/robots/nadine_joints.yaml";
-  if (std::ifstream(local)) return local;
-  if (const char* src = std::getenv("NADINE_SOURCE_DIR")) return std::string(src) + "/" + local;
-  return local;
+const char* const kDefaultRig = "configs/robots/nadine_joints.yaml";
+
+// A relative rig path, looked up as actuator-bridge looks up its rig_file: in the current folder,
+// beside the repository of the robot config (`nadine up` passes --config), under $NADINE_SOURCE_DIR,
+// then in the source tree this program was built from. Else it stays as given (and fails to open).
+std::string resolve_rig(const std::string& rig, const std::string& robot_config) {
+  namespace fs = std::filesystem;
+  if (fs::path(rig).is_absolute() || fs::exists(rig)) return rig;
+  std::vector<fs::path> candidates;
+  if (!robot_config.empty()) {
+    const fs::path config_dir = fs::absolute(robot_config).parent_path();
+    candidates.push_back(config_dir.parent_path() / rig);  // <repo>/configs/default.yaml
+    candidates.push_back(config_dir / rig);
+  }
+  if (const char* src = std::getenv("NADINE_SOURCE_DIR"); src && *src) candidates.push_back(fs::path(src) / rig);
+#ifdef NADINE_SOURCE_DIR
+  candidates.push_back(fs::path(NADINE_SOURCE_DIR) / rig);
+#endif
+  for (const fs::path& p : candidates) {
+    if (fs::exists(p)) return p.string();
+  }
+  return rig;
 }
 
 }  // namespace
@@ -31,7 +49,7 @@ std::string default_rig() {
 int main(int argc, char** argv) {
   using namespace nadine;
   log::init("actuator-sim");
-  std::string rig_file = default_rig();
+  std::string rig_file = kDefaultRig;
   std::string link_dir;
   std::string paths_file;
   double duration_s = 0;
@@ -69,6 +87,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   config.servo.tau_s = tau_ms / 1000.0;
+  rig_file = resolve_rig(rig_file, robot_config);
 
   servo::RigConfig rig;
   try {

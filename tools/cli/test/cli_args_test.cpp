@@ -159,3 +159,11 @@ TEST_CASE("nadine tools call with arguments that are not JSON answers bad_argume
   CHECK(has(r.output, "bad_arguments"));
   CHECK_FALSE(has(r.output, "offline"));
 }
+
+TEST_CASE("nadine up --check-config checks the shipped config for every launched service and starts nothing") {
+  const auto r = run({bin("nadine"), "up", "--check-config"}, std::chrono::seconds(120));
+  INFO(r.output);
+  CHECK(r.code == 0);
+  CHECK(has(r.output, "is valid for all 12 services; nothing started"));
+  CHECK_FALSE(has(r.output, "started (pid"));
+}

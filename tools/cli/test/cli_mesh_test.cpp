@@ -176,7 +176,7 @@ TEST_CASE("--check-config with the mesh running exits 0 and touches nothing", "[
   const fs::path trace = mesh().dir / "check.strace";
   std::vector<std::vector<std::string>> checks;
   for (const auto& s : kLaunched) checks.push_back({bin(s), "--config", mesh().config.string(), "--check-config"});
-  for (const std::string s : {"actuator-bridge", "sensor-gateway", "vision", "animation-engine", "asr-bridge"})
+  for (const std::string s : {"actuator-bridge", "sensor-gateway", "vision", "animation-engine", "asr-bridge", "actuator-sim"})
     checks.push_back({bin(s), "--config", mesh().config.string(), "--check-config"});
   checks.push_back({bin("nadine"), "up", "--config", mesh().config.string(), "--check-config"});
   checks.push_back({bin("nadine-check-config"), "--config", mesh().config.string()});
