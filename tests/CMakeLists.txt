@@ -3,3 +3,5 @@
 add_subdirectory(integration)
 add_subdirectory(system)
 add_subdirectory(actuators)
+# libFuzzer entries for the parsers that take outside bytes, built with clang by a ctest (fuzz/).
+add_subdirectory(fuzz)

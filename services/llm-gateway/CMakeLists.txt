@@ -18,7 +18,7 @@ nadine_library(nadine_llm
     src/llm_config.cpp
     src/backend_factory.cpp
   DEPS nadine_common nadine_http
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS nadine_text nlohmann_json::nlohmann_json)
 
 nadine_unit_test(llm_gateway_test
   SOURCES
@@ -32,7 +32,7 @@ nadine_unit_test(llm_gateway_test
     test/person_facts_test.cpp
     test/small_talk_test.cpp
     test/llm_config_test.cpp
-  DEPS nadine_llm nadine_scripted_llm nlohmann_json::nlohmann_json)
+  DEPS nadine_llm nadine_text nadine_scripted_llm nlohmann_json::nlohmann_json)
 
 # gRPC adapter (nadine.llm.v1.Llm) and the programs.
 nadine_library(nadine_llm_grpc

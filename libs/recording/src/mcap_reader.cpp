@@ -327,6 +327,34 @@ Status Reader::scan() {
   return {};
 }
 
+namespace {
+
+// Decompresses one zstd chunk into `out`, refusing more than `expected` bytes or a cut frame.
+Status zstd_decompress_bounded(std::string_view compressed, std::uint64_t expected, const std::string& where,
+                               std::string& out) {
+  std::unique_ptr<ZSTD_DCtx, decltype(&ZSTD_freeDCtx)> ctx(ZSTD_createDCtx(), &ZSTD_freeDCtx);
+  if (!ctx) return make_error(ErrorCode::kInternal, where + ": zstd: out of memory");
+  std::string block(ZSTD_DStreamOutSize(), '\0');
+  ZSTD_inBuffer in{compressed.data(), compressed.size(), 0};
+  std::size_t last = 1;
+  while (in.pos < in.size || last != 0) {
+    ZSTD_outBuffer o{block.data(), block.size(), 0};
+    last = ZSTD_decompressStream(ctx.get(), &o, &in);
+    if (ZSTD_isError(last)) return make_error(ErrorCode::kMalformed, where + ": zstd: " + ZSTD_getErrorName(last));
+    if (out.size() + o.pos > expected)
+      return make_error(ErrorCode::kMalformed, where + ": decompresses to more than the record's " +
+                                                   std::to_string(expected) + " bytes");
+    out.append(block.data(), o.pos);
+    if (in.pos == in.size && o.pos < o.size && last != 0)
+      return make_error(ErrorCode::kMalformed, where + ": zstd: the compressed data is cut short");
+  }
+  if (out.size() != expected)
+    return make_error(ErrorCode::kMalformed, where + ": decompressed size differs from the record's");
+  return {};
+}
+
+}  // namespace
+
 Result<std::string> Reader::chunk_records(const ChunkIndex& index, bool check_crc) const {
   std::string chunk;
   if (auto s = read_at(index.chunk_start_offset, index.chunk_length, chunk); !s) return s.error();
@@ -347,12 +375,10 @@ Result<std::string> Reader::chunk_records(const ChunkIndex& index, bool check_cr
     } else if (compression == "zstd") {
       if (uncompressed_size > (std::uint64_t{1} << 34))
         return make_error(ErrorCode::kMalformed, where + ": implausible size");
-      out.resize(uncompressed_size);
-      const std::size_t n = ZSTD_decompress(out.data(), out.size(), records.data(), records.size());
-      if (ZSTD_isError(n))
-        return make_error(ErrorCode::kMalformed, where + ": zstd: " + ZSTD_getErrorName(n));
-      if (n != uncompressed_size)
-        return make_error(ErrorCode::kMalformed, where + ": decompressed size differs from the record's");
+      // Streamed, so memory follows what the data really decompresses to, never what the record
+      // claims (a 100-byte file claiming 700 MB was found by tests/fuzz, fuzz_mcap).
+      auto s = zstd_decompress_bounded(records, uncompressed_size, where, out);
+      if (!s) return s.error();
     } else {
       return make_error(ErrorCode::kInvalidArgument,
                         where + ": compression '" + compression + "' is not supported (zstd or none)");
@@ -419,6 +445,13 @@ Status Reader::read_messages(const std::function<bool(const Channel&, const Mess
         for_each_record(*records, where, [&](std::uint8_t op, std::string_view c, std::size_t) {
           if (op == io::kMessage) {
             Message m = parse_message(c, where);
+            // The merge trusts each chunk's declared time range; a message outside it would come
+            // out of order, so such a file is refused (found by tests/fuzz, fuzz_mcap).
+            if (m.log_time < ci.message_start_time || m.log_time > ci.message_end_time) {
+              throw FormatError(where + ": a message at log_time " + std::to_string(m.log_time) +
+                                " lies outside the chunk's range [" + std::to_string(ci.message_start_time) +
+                                ", " + std::to_string(ci.message_end_time) + "]");
+            }
             if (wanted.count(m.channel_id)) pending.push({std::move(m), order++});
           }
         });

@@ -226,3 +226,52 @@ TEST_CASE("an empty recording is valid: header, summary, footer") {
   CHECK(read_all(*reader).empty());
   CHECK(reader->verify().ok());
 }
+
+namespace {
+void put_u64_at(std::string& bytes, std::uint64_t at, std::uint64_t value) {
+  for (int i = 0; i < 8; ++i) bytes[at + i] = static_cast<char>((value >> (8 * i)) & 0xFF);
+}
+}  // namespace
+
+TEST_CASE("a chunk whose messages lie outside its declared time range is refused, not read out of order") {
+  // Found by tests/fuzz (fuzz_mcap): the merge trusted the range and handed messages out of order.
+  const std::string path = scratch("lying_range.mcap");
+  write_sample(path, mcap::Compression::kNone, 4096, 200);
+  auto whole = mcap::Reader::open(path).value();
+  const auto chunks = whole->summary().chunk_indexes;
+  REQUIRE(chunks.size() > 4);
+  // Unclosed (no summary), so the reader scans the Chunk records; the second one claims a range
+  // after every message of the file.
+  std::string bytes = slurp(path).substr(0, chunks[3].chunk_start_offset + chunks[3].chunk_length);
+  const std::uint64_t late = chunks[3].message_end_time + 1000;
+  put_u64_at(bytes, chunks[1].chunk_start_offset + 9, late);        // message_start_time
+  put_u64_at(bytes, chunks[1].chunk_start_offset + 17, late + 10);  // message_end_time
+  const std::string lying = scratch("lying_range_cut.mcap");
+  spit(lying, bytes);
+  auto reader = mcap::Reader::open(lying).value();
+  const auto read = reader->read_messages([](const auto&, const auto&) { return true; });
+  REQUIRE_FALSE(read.ok());
+  CHECK(read.error().code == ErrorCode::kMalformed);
+  CHECK(read.error().message.find("outside the chunk's range") != std::string::npos);
+  CHECK(read.error().message.find("chunk at " + std::to_string(chunks[1].chunk_start_offset)) != std::string::npos);
+}
+
+TEST_CASE("a zstd chunk claiming more than it decompresses to is refused with its offset") {
+  // Found by tests/fuzz (fuzz_mcap): the claimed size was allocated before decompressing.
+  const std::string path = scratch("claimed_size.mcap");
+  write_sample(path, mcap::Compression::kZstd, 4096, 100);
+  auto whole = mcap::Reader::open(path).value();
+  const auto chunk = whole->summary().chunk_indexes.at(0);
+  for (const std::uint64_t claim : {chunk.uncompressed_size + 1, chunk.uncompressed_size - 1,
+                                    std::uint64_t{700'000'000}}) {
+    std::string bytes = slurp(path);
+    put_u64_at(bytes, chunk.chunk_start_offset + 25, claim);  // the Chunk record's uncompressed_size
+    const std::string bad = scratch("claimed_size_bad.mcap");
+    spit(bad, bytes);
+    auto reader = mcap::Reader::open(bad).value();
+    const auto read = reader->read_messages([](const auto&, const auto&) { return true; });
+    REQUIRE_FALSE(read.ok());
+    CHECK(read.error().code == ErrorCode::kMalformed);
+    CHECK(read.error().message.find("chunk at " + std::to_string(chunk.chunk_start_offset)) != std::string::npos);
+  }
+}

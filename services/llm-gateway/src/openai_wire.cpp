@@ -2,7 +2,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "nadine/text/utf8.h"
+
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
 
 namespace nadine::llm {
 namespace {
@@ -15,10 +20,22 @@ std::string string_or(const json& object, const char* key, const std::string& fa
   return it->get<std::string>();
 }
 
+// A number that fits an int, else the fallback: converting 1e30 or 2^40 to int is undefined
+// behaviour (found by tests/fuzz, fuzz_openai_wire, on a tool call's "index").
 int int_or(const json& object, const char* key, int fallback = 0) {
   const auto it = object.find(key);
   if (it == object.end() || !it->is_number()) return fallback;
-  return it->get<int>();
+  constexpr auto kMin = std::numeric_limits<int>::min(), kMax = std::numeric_limits<int>::max();
+  if (it->is_number_unsigned()) {
+    const auto v = it->get<std::uint64_t>();
+    return v <= static_cast<std::uint64_t>(kMax) ? static_cast<int>(v) : fallback;
+  }
+  if (it->is_number_integer()) {
+    const auto v = it->get<std::int64_t>();
+    return v >= kMin && v <= kMax ? static_cast<int>(v) : fallback;
+  }
+  const double v = it->get<double>();
+  return v >= kMin && v <= kMax ? static_cast<int>(v) : fallback;  // false for NaN
 }
 
 Result<json> parse_json(const std::string& text, const std::string& what) {
@@ -484,13 +501,14 @@ ApiError parse_api_error(int http_status, const std::string& body) {
       if (e.contains("code")) {
         const json& code = e["code"];
         if (code.is_string()) error.code = code.get<std::string>();
-        else if (code.is_number()) error.code = std::to_string(code.get<int>());  // llama.cpp: numeric code
+        else if (code.is_number()) error.code = code.dump();  // llama.cpp: numeric code (any size)
       }
     }
     return error;
   }
-  // Plain text (proxies, GDELT-like servers): keep a bounded excerpt.
-  error.message = body.substr(0, 300);
+  // Plain text (proxies, GDELT-like servers): keep a bounded excerpt, cut on a character boundary
+  // and repaired, since it ends up in a gRPC status and a log line (found by tests/fuzz).
+  error.message = text::repair_utf8(text::truncate_utf8(body, 300));
   return error;
 }
 
@@ -524,7 +542,11 @@ Result<EmbedResult> parse_embeddings_response(const std::string& body) {
     values.reserve(vector->size());
     for (const auto& v : *vector) {
       if (!v.is_number()) return make_error(ErrorCode::kMalformed, "embedding " + std::to_string(i) + " holds a non-number");
-      values.push_back(v.get<float>());
+      const double value = v.get<double>();
+      if (!(std::fabs(value) <= std::numeric_limits<float>::max())) {
+        return make_error(ErrorCode::kMalformed, "embedding " + std::to_string(i) + " holds a value outside float range");
+      }
+      values.push_back(static_cast<float>(value));
     }
     indexed.emplace_back(int_or(item, "index", static_cast<int>(i)), std::move(values));
   }

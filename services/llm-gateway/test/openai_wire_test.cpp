@@ -5,6 +5,7 @@
 
 #include "fixture_files.h"
 #include "nadine/llm/sse_parser.h"
+#include "nadine/text/utf8.h"
 
 using namespace nadine::llm;
 using nadine::ErrorCode;
@@ -246,6 +247,35 @@ TEST_CASE("error envelopes parse into code, type, param and message") {
   const ApiError text = parse_api_error(502, "Bad Gateway");
   CHECK(text.message == "Bad Gateway");
   CHECK(text.describe() == "HTTP 502: Bad Gateway");
+}
+
+TEST_CASE("a plain-text error body with invalid UTF-8 or a long text gives a valid UTF-8 message") {
+  // Found by tests/fuzz (fuzz_openai_wire): the excerpt carried the server's bytes as they came,
+  // and the message goes into a gRPC status and a log line.
+  const ApiError bad = parse_api_error(502, "Bad \xff Gateway \xe9");
+  CHECK(bad.message == "Bad \xEF\xBF\xBD Gateway \xEF\xBF\xBD");
+  // 299 ASCII bytes then a 2-byte character: the 300-byte excerpt must not split it.
+  const ApiError cut = parse_api_error(500, std::string(299, 'x') + "\xc3\xa9 and more");
+  CHECK(cut.message == std::string(299, 'x'));
+  CHECK(nadine::text::is_valid_utf8(cut.describe()));
+}
+
+TEST_CASE("numbers that do not fit their field fall back or are refused and are never converted blindly") {
+  // Found by tests/fuzz (fuzz_openai_wire, UBSan): 1e30 converted to int is undefined behaviour.
+  CHECK(parse_api_error(400, R"({"error":{"code":1e30,"message":"x"}})").code == "1e+30");
+  CHECK(parse_api_error(400, R"({"error":{"code":400,"message":"x"}})").code == "400");
+  ChatStreamAccumulator stream;
+  REQUIRE(stream.add_event(R"({"choices":[{"delta":{"tool_calls":[{"index":1e30,"id":"c1","function":{"name":"weather","arguments":"{}"}}]}}],"usage":{"prompt_tokens":18446744073709551615,"completion_tokens":-1e300}})").ok());
+  REQUIRE(stream.add_event(R"({"choices":[{"delta":{},"finish_reason":"tool_calls"}]})").ok());
+  auto r = stream.finish();
+  REQUIRE(r.ok());
+  REQUIRE(r->tool_calls.size() == 1);
+  CHECK(r->tool_calls[0].name == "weather");
+  CHECK(r->usage.prompt_tokens == 0);
+  CHECK(r->usage.completion_tokens == 0);
+  auto huge = parse_embeddings_response(R"({"data":[{"embedding":[0.5,1e300]}],"model":"m"})");
+  REQUIRE_FALSE(huge.ok());
+  CHECK(huge.error().code == ErrorCode::kMalformed);
 }
 
 TEST_CASE("embeddings responses parse in index order") {
