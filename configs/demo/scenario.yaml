@@ -4,7 +4,7 @@
 #   retrieved (in the knowledge/memories the agent retrieved for the prompt), response (any reply).
 # `check_memory: TEXT` (with `user:`, optional `absent: true`) asks the memory store
 # (nadine-memory list) whether the user's long-term memory holds TEXT.
-# `arrive`/`leave` take a user label (at most 11 characters); `say` speaks as whoever arrived last.
+# `arrive`/`leave` take a user label (at most 64 bytes); `say` speaks as whoever arrived last.
 # `over_robot_after_s: S` on a `say`: through the senses the line is said S seconds after the robot
 # began its previous answer, over it (a barge-in: the robot must stop); typed, it comes after.
 # `people:` says how each visitor reaches the robot's senses (without --text): a face from Debian's

@@ -5,6 +5,7 @@
 
 #include "nadine/common/lifecycle.h"
 #include "nadine/common/log.h"
+#include "nadine/common/user_id.h"
 #include "nadine/dds/topics.h"
 
 namespace nadine::asr {
@@ -98,7 +99,9 @@ audio::AudioChunk AsrAdapter::from_message(const nadine::AudioChunk& m) {
 nadine::Utterance AsrAdapter::to_message(const UtteranceEvent& u, Nanos stamp) {
   nadine::Utterance m;
   m.utterance_id(u.utterance_id);
-  m.user_id(u.user_id.substr(0, 11));  // string<11> in the IDL
+  // Ids come from perception/user_state (string<64>, as here); one that does not fit is unknown
+  // rather than cut, since a cut id could name another person.
+  m.user_id(fits_user_id(u.user_id) ? u.user_id : std::string());
   m.text(u.text);
   m.confidence(static_cast<float>(u.confidence));
   m.start(u.start);

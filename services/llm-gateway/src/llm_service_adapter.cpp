@@ -5,6 +5,7 @@
 #include <chrono>
 
 #include "nadine/common/log.h"
+#include "nadine/rpc/request_checks.h"
 #include "nadine/rpc/status_map.h"
 
 namespace nadine::llm {
@@ -103,6 +104,7 @@ LlmServiceAdapter::LlmServiceAdapter(std::shared_ptr<ChatBackend> backend) : bac
 
 grpc::Status LlmServiceAdapter::Chat(grpc::ServerContext* context, const v1::ChatRequest* request,
                                      grpc::ServerWriter<v1::ChatChunk>* writer) {
+  if (auto s = rpc::check_user_id(request->context().user().user_id(), "context.user.user_id"); !s.ok()) return s;
   const ChatRequest chat = from_proto(*request);
   if (chat.messages.empty()) return {grpc::StatusCode::INVALID_ARGUMENT, "a chat request needs at least one message"};
   // The backend polls the token; the probe folds in the client going away or its deadline.

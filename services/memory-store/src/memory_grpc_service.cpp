@@ -1,5 +1,6 @@
 #include "nadine/memory/memory_grpc_service.h"
 
+#include "nadine/rpc/request_checks.h"
 #include "nadine/rpc/status_map.h"
 
 #include <chrono>
@@ -26,6 +27,7 @@ grpc::Status MemoryGrpcService::Retrieve(grpc::ServerContext*, const v1::Retriev
                                          v1::RetrieveResponse* response) {
   const auto start = std::chrono::steady_clock::now();
   if (request->k() < 0 || request->k() > 100) return {grpc::StatusCode::INVALID_ARGUMENT, "k must be in [0, 100]"};
+  if (auto s = rpc::check_user_id(request->user_id(), "user_id"); !s.ok()) return s;
   RetrieveRequest req;
   req.user_id = request->user_id();
   req.query = request->query();
@@ -69,6 +71,8 @@ grpc::Status MemoryGrpcService::AppendTurns(grpc::ServerContext*, const v1::Appe
   std::vector<TurnInput> turns;
   turns.reserve(request->turns_size());
   for (const auto& t : request->turns()) {
+    const std::string field = "turns[" + std::to_string(turns.size()) + "].user_id";
+    if (auto s = rpc::check_user_id(t.user_id(), field); !s.ok()) return s;
     TurnInput in;
     in.turn_id = t.turn_id();
     in.user_id = t.user_id();
@@ -90,6 +94,7 @@ grpc::Status MemoryGrpcService::AppendTurns(grpc::ServerContext*, const v1::Appe
 grpc::Status MemoryGrpcService::ListMemories(grpc::ServerContext*, const v1::ListMemoriesRequest* request,
                                              v1::ListMemoriesResponse* response) {
   if (request->user_id().empty()) return {grpc::StatusCode::INVALID_ARGUMENT, "user_id is required"};
+  if (auto s = rpc::check_user_id(request->user_id(), "user_id"); !s.ok()) return s;
   if (request->limit() < 0 || request->offset() < 0)
     return {grpc::StatusCode::INVALID_ARGUMENT, "limit and offset must not be negative"};
   auto r = store_.list_memories(request->user_id(), request->limit() == 0 ? 100 : request->limit(), request->offset());
@@ -111,6 +116,7 @@ grpc::Status MemoryGrpcService::ListMemories(grpc::ServerContext*, const v1::Lis
 grpc::Status MemoryGrpcService::ForgetUser(grpc::ServerContext*, const v1::ForgetUserRequest* request,
                                            v1::ForgetUserResponse* response) {
   if (request->user_id().empty()) return {grpc::StatusCode::INVALID_ARGUMENT, "user_id is required"};
+  if (auto s = rpc::check_user_id(request->user_id(), "user_id"); !s.ok()) return s;
   auto r = store_.forget_user(request->user_id());
   if (!r) return rpc::to_grpc_status(r.error());
   response->set_turns_deleted(r->turns_deleted);

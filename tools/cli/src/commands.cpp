@@ -18,6 +18,7 @@
 #include "nadine/common/clock.h"
 #include "nadine/common/lifecycle.h"
 #include "nadine/common/robot_config.h"
+#include "nadine/common/user_id.h"
 #include "nadine/dds/endpoint.h"
 
 namespace nadine::cli {
@@ -60,7 +61,9 @@ CommonArgs parse(int argc, char** argv, const std::vector<std::string>& value_fl
       a.positional.push_back(arg);
     }
   }
-  if (a.user.size() > 11) throw ConfigError("--user: user ids are at most 11 characters");
+  if (!fits_user_id(a.user)) {
+    throw ConfigError("--user: user ids are at most " + std::to_string(kMaxUserIdBytes) + " bytes");
+  }
   return a;
 }
 

@@ -1,5 +1,6 @@
 #include "scenario.h"
 #include "nadine/text/case.h"
+#include "nadine/common/user_id.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -108,7 +109,10 @@ Result<Scenario> load_scenario(const std::string& path) {
       if (step.user.empty()) step.user = last_user;  // a say/check follows whoever arrived last
       if (step.user.empty()) return make_error(ErrorCode::kMalformed, where + "no user");
       last_user = step.user;
-      if (step.user.size() > 11) return make_error(ErrorCode::kInvalidArgument, where + "user ids are at most 11 characters");
+      if (!fits_user_id(step.user)) {
+        return make_error(ErrorCode::kInvalidArgument,
+                          where + "user ids are at most " + std::to_string(kMaxUserIdBytes) + " bytes");
+      }
       if (node["person"]) person_of[step.user] = node["person"].as<std::string>();
       step.person = person_of.count(step.user) ? person_of[step.user] : step.user;
       if (node["absent"]) step.absent = node["absent"].as<bool>();

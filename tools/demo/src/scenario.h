@@ -25,7 +25,7 @@ enum class StepKind { kArrive, kSay, kLeave, kCheckMemory };
 
 struct Step {
   StepKind kind = StepKind::kSay;
-  std::string user;         // user id (at most 11 characters)
+  std::string user;         // user id (at most nadine::kMaxUserIdBytes = 64 bytes)
   std::string person;       // display label in the transcript ("Anna")
   std::string text;         // kSay: what the person says; kCheckMemory: text that must be stored
   std::string note;         // printed before the step
