@@ -21,3 +21,22 @@ endforeach()
 if(TARGET memory-store)
   add_dependencies(system_security_grpc_test memory-store)
 endif()
+# Issue #19: seeded hostile values on every subscribed topic and every gRPC method of a running mesh
+# (mesh_fuzz/); every field of every IDL struct is filled by code generated from the IDL.
+set(_mesh_fuzz_fill ${CMAKE_CURRENT_BINARY_DIR}/mesh_fuzz/mesh_fuzz_fill.h)
+add_custom_command(OUTPUT ${_mesh_fuzz_fill}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/mesh_fuzz
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mesh_fuzz/gen_fuzz_fill.py ${NADINE_IDL} ${_mesh_fuzz_fill}
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mesh_fuzz/gen_fuzz_fill.py ${NADINE_IDL}
+  COMMENT "mesh fuzz: filling code for every IDL struct")
+nadine_dds_test(system_mesh_fuzz_test SOURCES mesh_fuzz/mesh_fuzz_test.cpp ${_mesh_fuzz_fill}
+  DEPS nadine_supervisor nadine_dds nadine_dds_testing nadine_proto nadine_text nadine_common TIMEOUT 600 LABELS system)
+if(TARGET system_mesh_fuzz_test)
+  target_include_directories(system_mesh_fuzz_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/mesh_fuzz
+                             ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/mesh_fuzz)
+endif()
+# Issue #19: a 64-byte user id (a URN around a UUID) through arrive -> say -> answer -> memory.
+nadine_dds_test(system_long_user_id_test SOURCES long_user_id_test.cpp DEPS nadine_common TIMEOUT 300 LABELS system)
+if(TARGET system_long_user_id_test)
+  target_include_directories(system_long_user_id_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endif()
