@@ -1,16 +1,16 @@
 # The libFuzzer entries for the parsers that take outside bytes (README.md). `fuzz_build` builds
 # them with clang in <build>/fuzz; each `fuzz_<entry>` then runs one from its seeds for a bounded
 # number of runs (fixed seed, time-capped), so the whole step stays within a few minutes of CI.
-# The run counts are what each entry does in about 10-15 s on a loaded 2-core machine (README.md);
+# The run counts take 5-20 s each on a loaded 2-core machine (about 2 minutes for all, README.md);
 # the 20 s cap only bites on a slower one.
-set(_fuzz_runs_sse 8000)
-set(_fuzz_runs_openai_wire 8000)
-set(_fuzz_runs_maestro 60000)
-set(_fuzz_runs_dynamixel 60000)
-set(_fuzz_runs_framed 60000)
-set(_fuzz_runs_mcap 12000)
-set(_fuzz_runs_json_lines 12000)
-set(_fuzz_runs_config 800)
+set(_fuzz_runs_sse 20000)
+set(_fuzz_runs_openai_wire 12000)
+set(_fuzz_runs_maestro 150000)
+set(_fuzz_runs_dynamixel 150000)
+set(_fuzz_runs_framed 150000)
+set(_fuzz_runs_mcap 30000)
+set(_fuzz_runs_json_lines 30000)
+set(_fuzz_runs_config 1500)
 
 add_test(NAME fuzz_build
   COMMAND ${CMAKE_COMMAND} -DFUZZ_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/targets

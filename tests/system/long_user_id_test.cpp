@@ -12,4 +12,6 @@ TEST_CASE("a 64-byte user id goes through utterance, answer and memory whole", "
   const DemoRun run = run_demo({"--scenario", std::string(NADINE_SOURCE_DIR) + "/tests/system/long_user_id.yaml"});
   INFO(run.output);
   CHECK(run.exit_code == 0);
+  // The scenario really ran: the visitor was answered and her memory was checked.
+  CHECK(run.output.find("memory of Mei holds") != std::string::npos);
 }
