@@ -1,6 +1,7 @@
 #include "nadine/memory/memory_grpc_service.h"
 
 #include "nadine/rpc/call_access.h"
+#include "nadine/rpc/request_checks.h"
 #include "nadine/rpc/status_map.h"
 
 #include <chrono>
@@ -28,6 +29,7 @@ grpc::Status MemoryGrpcService::Retrieve(grpc::ServerContext* context, const v1:
   if (auto denied = rpc::authorize_call(*context, "/nadine.memory.v1.Memory/Retrieve"); !denied.ok()) return denied;
   const auto start = std::chrono::steady_clock::now();
   if (request->k() < 0 || request->k() > 100) return {grpc::StatusCode::INVALID_ARGUMENT, "k must be in [0, 100]"};
+  if (auto s = rpc::check_user_id(request->user_id(), "user_id"); !s.ok()) return s;
   RetrieveRequest req;
   req.user_id = request->user_id();
   req.query = request->query();
@@ -73,6 +75,8 @@ grpc::Status MemoryGrpcService::AppendTurns(grpc::ServerContext* context, const 
   std::vector<TurnInput> turns;
   turns.reserve(request->turns_size());
   for (const auto& t : request->turns()) {
+    const std::string field = "turns[" + std::to_string(turns.size()) + "].user_id";
+    if (auto s = rpc::check_user_id(t.user_id(), field); !s.ok()) return s;
     TurnInput in;
     in.turn_id = t.turn_id();
     in.user_id = t.user_id();
@@ -95,6 +99,7 @@ grpc::Status MemoryGrpcService::ListMemories(grpc::ServerContext* context, const
                                              v1::ListMemoriesResponse* response) {
   if (auto denied = rpc::authorize_call(*context, "/nadine.memory.v1.Memory/ListMemories"); !denied.ok()) return denied;
   if (request->user_id().empty()) return {grpc::StatusCode::INVALID_ARGUMENT, "user_id is required"};
+  if (auto s = rpc::check_user_id(request->user_id(), "user_id"); !s.ok()) return s;
   if (request->limit() < 0 || request->offset() < 0)
     return {grpc::StatusCode::INVALID_ARGUMENT, "limit and offset must not be negative"};
   auto r = store_.list_memories(request->user_id(), request->limit() == 0 ? 100 : request->limit(), request->offset());
@@ -117,6 +122,7 @@ grpc::Status MemoryGrpcService::ForgetUser(grpc::ServerContext* context, const v
                                            v1::ForgetUserResponse* response) {
   if (auto denied = rpc::authorize_call(*context, "/nadine.memory.v1.Memory/ForgetUser"); !denied.ok()) return denied;
   if (request->user_id().empty()) return {grpc::StatusCode::INVALID_ARGUMENT, "user_id is required"};
+  if (auto s = rpc::check_user_id(request->user_id(), "user_id"); !s.ok()) return s;
   auto r = store_.forget_user(request->user_id());
   if (!r) return rpc::to_grpc_status(r.error());
   response->set_turns_deleted(r->turns_deleted);

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "nadine/common/user_id.h"
 #include "nadine/cli/commands.h"
 #include "nadine/common/config.h"
 #include "nadine/common/log.h"
@@ -85,7 +86,7 @@ void add_common(CLI::App* app, nadine::cli::CommonOptions& common) {
 }
 
 // User ids are bounded by the IDL (string<11> in idl/nadine.idl).
-constexpr std::size_t kMaxUserId = 11;
+constexpr std::size_t kMaxUserId = kMaxUserIdBytes;  // nadine/common/user_id.h
 
 CLI::Option* add_user(CLI::App* app, std::string& user) {
   return app->add_option("--user", user, "the user id the robot knows you by")
@@ -94,7 +95,7 @@ CLI::Option* add_user(CLI::App* app, std::string& user) {
       ->check(
           [](const std::string& id) -> std::string {
             if (id.empty()) return "a user id is not empty";
-            if (id.size() > kMaxUserId) return "user ids are at most " + std::to_string(kMaxUserId) + " characters";
+            if (id.size() > kMaxUserId) return "user ids are at most " + std::to_string(kMaxUserId) + " bytes";
             return {};
           },
           "at most 11 characters");
