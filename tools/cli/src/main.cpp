@@ -85,7 +85,7 @@ void add_common(CLI::App* app, nadine::cli::CommonOptions& common) {
       ->check(CLI::Range(0, 232));
 }
 
-// User ids are bounded by the IDL (string<11> in idl/nadine.idl).
+// User ids are bounded by the IDL (string<64>, nadine/common/user_id.h).
 constexpr std::size_t kMaxUserId = kMaxUserIdBytes;  // nadine/common/user_id.h
 
 CLI::Option* add_user(CLI::App* app, std::string& user) {
@@ -98,7 +98,7 @@ CLI::Option* add_user(CLI::App* app, std::string& user) {
             if (id.size() > kMaxUserId) return "user ids are at most " + std::to_string(kMaxUserId) + " bytes";
             return {};
           },
-          "at most 11 characters");
+          "at most 64 bytes");
 }
 
 }  // namespace
