@@ -35,9 +35,3 @@ tools:
 agent:
   session_timeout_ms: 3000       # a visitor who walked away ends the session quickly in the demo
 
-# The adaptive end of turn with the speculative start: `nadine bench turn-taking` measured it
-# faster than the fixed 600 ms silence, with fewer turns cut inside a pause (docs/performance.md).
-asr:
-  endpoint:
-    mode: adaptive
-    speculative: true
