@@ -34,4 +34,3 @@ tools:
 
 agent:
   session_timeout_ms: 3000       # a visitor who walked away ends the session quickly in the demo
-
