@@ -16,9 +16,14 @@ int main(int argc, char** argv) {
   return nadine::dds::run_service(argc, argv, "asr-bridge", [](nadine::dds::ServiceContext& ctx) {
     using namespace nadine::asr;
     const AsrConfig config = read_asr_config(ctx.config().child("asr"));  // ConfigError -> exit 2
-    nadine::log::info("backend {}, vad {}, end of turn after {} ms, self-voice gate {}, echo cancellation {}, "
+    nadine::log::info("backend {}, vad {}, end of turn {}{}, self-voice gate {}, echo cancellation {}, "
                       "direction {} (d = {} m)",
-                      config.backend, config.vad, config.endpoint.end_silence_ms,
+                      config.backend, config.vad,
+                      config.end_of_turn.mode == "adaptive"
+                          ? fmt::format("adaptive ({}-{} ms)", config.end_of_turn.complete_silence_ms,
+                                        config.end_of_turn.incomplete_silence_ms)
+                          : fmt::format("after {} ms", config.endpoint.end_silence_ms),
+                      config.end_of_turn.speculative ? ", speculative" : "",
                       config.self_voice.enabled ? "on" : "off",
                       echo_cancellation_wanted(config.echo_cancel)
                           ? fmt::format("on ({} suppression, barge-in +{} dB)", config.echo_cancel.suppression,
