@@ -88,8 +88,9 @@ const std::vector<TopicAccess>& topic_access() {
       // The operator identity is the emergency-stop button (a tool or a panel that holds the key).
       {&topics::kEmergencyStop,  {"operator"},
                                  {"actuator-bridge"}},
+      // nadine chat and say read it to know the agent's participant (tools/cli/include/nadine/cli/agent_link.h).
       {&topics::kHeartbeat,      services,
-                                 {"dashboard", "nadine-status", "nadine-demo"}},
+                                 {"dashboard", "nadine-status", "nadine-chat", "nadine-say", "nadine-demo"}},
       {&topics::kSimActuatorState, {"actuator-sim"},
                                  {}},
   };

@@ -91,7 +91,7 @@ Uses uses_in_code() {
   // The CLI's commands name their participants "nadine-status", "nadine-chat", "nadine-say".
   {
     const std::string s = read(root / "tools/cli/src/commands.cpp");
-    static const std::regex command(R"re(participant_for\(args,\s*"([\w-]+)"\))re");
+    static const std::regex command(R"re(participant_for\([\w.]+,\s*"([\w-]+)"\))re");
     std::vector<std::pair<std::size_t, std::string>> starts;
     for (auto it = std::sregex_iterator(s.begin(), s.end(), command); it != std::sregex_iterator(); ++it)
       starts.emplace_back(static_cast<std::size_t>(it->position()), (*it)[1].str());
@@ -99,6 +99,24 @@ Uses uses_in_code() {
       const std::size_t end = i + 1 < starts.size() ? starts[i + 1].first : s.size();
       scan(s.substr(starts[i].first, end - starts[i].first), starts[i].second, uses);
     }
+  }
+  // chat and say reach the agent through AgentLink (tools/cli/src/agent_link_adapter.cpp, raw Fast
+  // DDS endpoints so that the agent's GUID is visible): utterances out, responses and heartbeats in,
+  // and for chat (with_presence=true) perception/user_state out.
+  {
+    const std::string link = read(root / "tools/cli/src/agent_link_adapter.cpp");
+    const std::string commands = read(root / "tools/cli/src/commands.cpp");
+    REQUIRE(link.find("topics::kUtterance") != std::string::npos);
+    REQUIRE(link.find("topics::kRobotResponse") != std::string::npos);
+    REQUIRE(link.find("topics::kHeartbeat") != std::string::npos);
+    REQUIRE(link.find("topics::kUserState") != std::string::npos);
+    for (const std::string identity : {"nadine-chat", "nadine-say"}) {
+      uses[identity].insert("publish perception/utterance");
+      uses[identity].insert("subscribe dialogue/robot_response");
+      uses[identity].insert("subscribe system/heartbeat");
+    }
+    REQUIRE(commands.find("/*with_presence=*/true") != std::string::npos);
+    uses["nadine-chat"].insert("publish perception/user_state");
   }
   // The simulator publishes through its alias kSimActuatorState (sim_topic.h) with its own participant.
   uses["actuator-sim"].insert("publish sim/actuator_state");

@@ -36,8 +36,8 @@ class FastDdsAgentLink final : public AgentLink,
                                private DataWriterListener,
                                private DataReaderListener {
  public:
-  FastDdsAgentLink(std::shared_ptr<dds::Participant> participant, ResponseCallback on_response)
-      : participant_(std::move(participant)), on_response_(std::move(on_response)) {}
+  FastDdsAgentLink(std::shared_ptr<dds::Participant> participant, ResponseCallback on_response, bool with_presence)
+      : participant_(std::move(participant)), on_response_(std::move(on_response)), with_presence_(with_presence) {}
 
   ~FastDdsAgentLink() override {
     for (DataWriter* writer : {utterance_writer_, presence_writer_}) {
@@ -57,23 +57,26 @@ class FastDdsAgentLink final : public AgentLink,
     auto utterance_topic = participant_->topic(dds::topics::kUtterance, TypeSupport(new nadine::UtterancePubSubType()));
     auto response_topic =
         participant_->topic(dds::topics::kRobotResponse, TypeSupport(new nadine::RobotResponsePubSubType()));
-    auto presence_topic = participant_->topic(dds::topics::kUserState, TypeSupport(new nadine::UserStatePubSubType()));
-    if (!presence_topic) return presence_topic.error();
     if (!heartbeat_topic) return heartbeat_topic.error();
     if (!utterance_topic) return utterance_topic.error();
     if (!response_topic) return response_topic.error();
     // The writer first: by the time the agent's heartbeat arrives, it has long been announced.
     utterance_writer_ = participant_->publisher()->create_datawriter(
         *utterance_topic, dds::writer_qos(dds::topics::kUtterance.qos), this, StatusMask::all());
-    presence_writer_ = participant_->publisher()->create_datawriter(
-        *presence_topic, dds::writer_qos(dds::topics::kUserState.qos), this, StatusMask::all());
+    if (with_presence_) {
+      auto presence_topic = participant_->topic(dds::topics::kUserState, TypeSupport(new nadine::UserStatePubSubType()));
+      if (!presence_topic) return presence_topic.error();
+      presence_writer_ = participant_->publisher()->create_datawriter(
+          *presence_topic, dds::writer_qos(dds::topics::kUserState.qos), this, StatusMask::all());
+      if (!presence_writer_) return make_error(ErrorCode::kInternal, "cannot create the presence writer");
+    }
     response_reader_ = participant_->subscriber()->create_datareader(
         *response_topic, dds::reader_qos(dds::topics::kRobotResponse.qos), this,
         StatusMask::all());
     heartbeat_reader_ = participant_->subscriber()->create_datareader(
         *heartbeat_topic, dds::reader_qos(dds::topics::kHeartbeat.qos), this,
         StatusMask::all());
-    if (!utterance_writer_ || !presence_writer_ || !response_reader_ || !heartbeat_reader_)
+    if (!utterance_writer_ || !response_reader_ || !heartbeat_reader_)
       return make_error(ErrorCode::kInternal, "cannot create the agent link's DDS endpoints");
     return {};
   }
@@ -81,7 +84,7 @@ class FastDdsAgentLink final : public AgentLink,
   bool wait_for_agent(std::chrono::milliseconds timeout) override {
     std::unique_lock lock(mutex_);
     return changed_.wait_for(lock, timeout, [&] {
-      return agent_ && utterance_readers_.count(*agent_) > 0 && presence_readers_.count(*agent_) > 0 &&
+      return agent_ && utterance_readers_.count(*agent_) > 0 && (!with_presence_ || presence_readers_.count(*agent_) > 0) &&
              response_writers_.count(*agent_) > 0;
     });
   }
@@ -91,7 +94,7 @@ class FastDdsAgentLink final : public AgentLink,
   }
 
   bool send_presence(const nadine::UserState& presence, std::chrono::milliseconds timeout) override {
-    if (!presence_writer_->write(const_cast<nadine::UserState*>(&presence))) return false;
+    if (!presence_writer_ || !presence_writer_->write(const_cast<nadine::UserState*>(&presence))) return false;
     return presence_writer_->wait_for_acknowledgments(duration(timeout)) == ReturnCode_t::RETCODE_OK;
   }
 
@@ -151,6 +154,7 @@ class FastDdsAgentLink final : public AgentLink,
 
   std::shared_ptr<dds::Participant> participant_;
   ResponseCallback on_response_;
+  bool with_presence_ = false;
   DataWriter* utterance_writer_ = nullptr;
   DataWriter* presence_writer_ = nullptr;
   DataReader* response_reader_ = nullptr;
@@ -166,8 +170,8 @@ class FastDdsAgentLink final : public AgentLink,
 }  // namespace
 
 Result<std::unique_ptr<AgentLink>> AgentLink::create(std::shared_ptr<dds::Participant> participant,
-                                                     ResponseCallback on_response) {
-  auto link = std::make_unique<FastDdsAgentLink>(std::move(participant), std::move(on_response));
+                                                     ResponseCallback on_response, bool with_presence) {
+  auto link = std::make_unique<FastDdsAgentLink>(std::move(participant), std::move(on_response), with_presence);
   if (Status status = link->init(); !status) return status.error();
   return std::unique_ptr<AgentLink>(std::move(link));
 }

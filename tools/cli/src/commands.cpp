@@ -408,7 +408,7 @@ int command_chat(const ChatOptions& options) {
                   unanswered.erase(r.utterance_id());
                   answered.notify_all();
                 }
-              }).value();
+              }, /*with_presence=*/true).value();
   std::string last_mood;
   auto affect = dds::Subscriber<nadine::AffectState>::create(
                     participant, dds::topics::kAffectState,
@@ -483,7 +483,7 @@ int command_say(const SayOptions& options) {
                 std::lock_guard lock(mutex);
                 responses.push_back(r);
                 arrived.notify_all();
-              }).value();
+              }, /*with_presence=*/false).value();
   if (!link->wait_for_agent(10s)) {
     std::fprintf(stderr, "nadine say: no agent is running on domain %d (no active agent matched)\n",
                  participant->domain_id());

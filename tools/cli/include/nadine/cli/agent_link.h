@@ -23,9 +23,10 @@ namespace nadine::cli {
 class AgentLink {
  public:
   using ResponseCallback = std::function<void(const nadine::RobotResponse&)>;
-  // `on_response` runs on a DDS thread for every response on dialogue/robot_response.
+  // `on_response` runs on a DDS thread for every response on dialogue/robot_response. With
+  // `with_presence` it also writes perception/user_state (chat; say does not, and is not granted it).
   static Result<std::unique_ptr<AgentLink>> create(std::shared_ptr<dds::Participant> participant,
-                                                   ResponseCallback on_response);
+                                                   ResponseCallback on_response, bool with_presence);
   virtual ~AgentLink() = default;
   // True once the active agent is matched both ways (see above); false after `timeout`.
   virtual bool wait_for_agent(std::chrono::milliseconds timeout) = 0;
