@@ -87,7 +87,7 @@ if(TARGET nadine_dds AND TARGET nadine_rpc)
   add_library(memory_store_adapter STATIC src/memory_dds_adapter.cpp)
   target_include_directories(memory_store_adapter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_compile_options(memory_store_adapter PRIVATE ${NADINE_WARNINGS})
-  target_link_libraries(memory_store_adapter PUBLIC nadine_memory nadine_dds)
+  target_link_libraries(memory_store_adapter PUBLIC nadine_memory nadine_dds PRIVATE nadine_text)
   nadine_executable(memory-store
     SOURCES main.cpp
     DEPS memory_store_adapter nadine_memory_grpc nadine_rpc)

@@ -2,6 +2,7 @@
 
 #include "nadine/common/log.h"
 #include "nadine/dds/topics.h"
+#include "nadine/text/utf8.h"
 
 namespace nadine::memory {
 
@@ -23,12 +24,15 @@ Result<std::unique_ptr<MemoryDdsAdapter>> MemoryDdsAdapter::create(std::shared_p
   self->worker_ = std::thread([raw] { raw->run(); });
   auto turns = dds::Subscriber<nadine::DialogueTurn>::create(
       participant, dds::topics::kDialogueTurn, [raw](const nadine::DialogueTurn& t) {
+        // Text at the boundaries (docs/architecture.md): every string repaired as the agent does, so
+        // a turn with one bad byte is remembered rather than refused by the store.
+        using text::repair_utf8;
         TurnInput in;
-        in.turn_id = t.turn_id();
-        in.user_id = t.user_id().to_string();
-        in.session_id = t.session_id();
-        in.role = t.role().to_string();
-        in.text = t.text();
+        in.turn_id = repair_utf8(t.turn_id());
+        in.user_id = repair_utf8(t.user_id().to_string());
+        in.session_id = repair_utf8(t.session_id());
+        in.role = repair_utf8(t.role().to_string());
+        in.text = repair_utf8(t.text());
         in.stamp_ns = t.stamp_unix_ns();
         in.session_end = t.session_end();
         raw->enqueue(std::move(in));

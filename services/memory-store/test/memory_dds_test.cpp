@@ -155,6 +155,24 @@ TEST_CASE("dialogue/turn over DDS reaches the store and Memory.Retrieve over gRP
   REQUIRE((*turns)->wait_for_acknowledgments(10s));
 }
 
+TEST_CASE("a dialogue/turn with invalid UTF-8 is remembered with U+FFFD, not refused", "[dds]") {
+  // Issue #19: the store refuses invalid UTF-8, so a turn with one bad byte from any publisher was
+  // lost; the adapter repairs it at the boundary.
+  StoreNode node(fresh_dir("dds_bad_utf8"));
+  auto turns = ndds::Publisher<nadine::DialogueTurn>::create(ndds::testing::participant("b"), ndds::topics::kDialogueTurn);
+  REQUIRE(turns.ok());
+  REQUIRE((*turns)->wait_for_matched(1, 10s));
+  REQUIRE((*turns)->write(dds_turn("zoe", "v1", 0, "My name is Zo\xe9 and I keep bees \xff on my roof.")));
+  REQUIRE((*turns)->write(dds_turn("zoe", "v1", 1, "Bees on a roof, how lovely!")));
+  REQUIRE((*turns)->write(end_of_session("zoe", "v1", 2)));
+  REQUIRE(node.adapter->wait_for_processed(3, 20s));
+  CHECK(node.stats().turns() == 2);
+  const auto found = node.retrieve("zoe", "bees roof");
+  REQUIRE(found.episodic_size() >= 1);
+  CHECK(found.episodic(0).text().find("Zo\xEF\xBF\xBD and I keep bees \xEF\xBF\xBD on my roof") != std::string::npos);
+  REQUIRE((*turns)->wait_for_acknowledgments(10s));
+}
+
 TEST_CASE("a restarted store catches up on the transient-local dialogue/turn history", "[dds]") {
   const auto dir = fresh_dir("dds_catch_up");
   auto turns = ndds::Publisher<nadine::DialogueTurn>::create(ndds::testing::participant("b"), ndds::topics::kDialogueTurn);
