@@ -11,6 +11,12 @@ include(${CMAKE_CURRENT_LIST_DIR}/multihost.cmake)
 # read-only identity reads. Each binary makes its keystores once.
 nadine_dds_test(system_security_dds_test SOURCES security_dds_test.cpp
   DEPS nadine_security_tool nadine_dds nadine_dds_testing TIMEOUT 240 LABELS system)
+# The same keystore files on the Cyclone DDS backend of nadine::dds, and with Fast DDS peers.
+nadine_dds_test(system_security_cyclone_test SOURCES security_cyclone_test.cpp
+  DEPS nadine_security_tool nadine_dds nadine_dds_testing TIMEOUT 180 LABELS system)
+if(TARGET affect-engine)
+  add_dependencies(system_security_cyclone_test affect-engine)
+endif()
 nadine_dds_test(system_security_grpc_test SOURCES security_grpc_test.cpp
   DEPS nadine_security_tool nadine_rpc nadine_proto nadine_dds_testing TIMEOUT 180 LABELS system)
 foreach(_t actuator-bridge actuator-sim nadine-spy)
