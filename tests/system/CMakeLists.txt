@@ -11,6 +11,12 @@ include(${CMAKE_CURRENT_LIST_DIR}/multihost.cmake)
 # read-only identity reads. Each binary makes its keystores once.
 nadine_dds_test(system_security_dds_test SOURCES security_dds_test.cpp
   DEPS nadine_security_tool nadine_dds nadine_dds_testing TIMEOUT 240 LABELS system)
+# The same keystore files on the Cyclone DDS backend of nadine::dds, and with Fast DDS peers.
+nadine_dds_test(system_security_cyclone_test SOURCES security_cyclone_test.cpp
+  DEPS nadine_security_tool nadine_dds nadine_dds_testing TIMEOUT 180 LABELS system)
+if(TARGET affect-engine)
+  add_dependencies(system_security_cyclone_test affect-engine)
+endif()
 nadine_dds_test(system_security_grpc_test SOURCES security_grpc_test.cpp
   DEPS nadine_security_tool nadine_rpc nadine_proto nadine_dds_testing TIMEOUT 180 LABELS system)
 foreach(_t actuator-bridge actuator-sim nadine-spy)
@@ -47,7 +53,8 @@ endif()
 foreach(_t system_demo_scenario_test system_demo_senses_test system_chaos_test system_dead_llm_test
     system_restart_recall_test system_wav_up_test system_up_status_test system_multihost_lan
     system_multihost_delay system_multihost_loss system_multihost_partition
-    system_multihost_partition_standard system_mesh_fuzz_test system_long_user_id_test)
+    system_multihost_partition_standard system_mesh_fuzz_test system_long_user_id_test
+    system_mixed_vendor_test)
   if(TEST ${_t})
     set_tests_properties(${_t} PROPERTIES RESOURCE_LOCK nadine_sim_ports)
   endif()
