@@ -495,6 +495,13 @@ TEST_CASE(
   const fs::path other = scratch() / "other-keystore";  // another robot's CA
   REQUIRE(nadine::security_tool::init_keystore(other, issue));
 
+  // The "robot" is secured too (DDS Security): the spy reads it as its read-only identity. It starts
+  // first, so the participants' handshake runs while the refused clients below are tried.
+  auto robot = ndds::Participant::create(ndds::testing::test_domain(), "foxglove-test-robot",
+                                         nadine::security::identity_files(keystore, "foxglove-test-robot", true, "test"))
+                   .value();
+  auto talk = ndds::Publisher<nadine::Utterance>::create(robot, ndds::topics::kUtterance).value();
+  auto mood = ndds::Publisher<nadine::AffectState>::create(robot, ndds::topics::kAffectState).value();
   Process bridge({bin("nadine-spy"), "foxglove", "--domain", domain(), "--keystore", keystore.string(), "--listen",
                   "127.0.0.1:0"},
                  "bridge_tls.log");
@@ -541,12 +548,10 @@ TEST_CASE(
   // The viewer: the keystore's CA for the server, its own certificate for itself.
   auto client = run_client(viewer.identity_ca.string(), viewer.certificate.string(), viewer.private_key.string(),
                            "wss_client.log");
-  // The "robot" is secured too (DDS Security): the spy reads it as its read-only identity.
-  auto robot = ndds::Participant::create(ndds::testing::test_domain(), "foxglove-test-robot",
-                                         nadine::security::identity_files(keystore, "foxglove-test-robot", true, "test"))
-                   .value();
-  auto talk = ndds::Publisher<nadine::Utterance>::create(robot, ndds::topics::kUtterance).value();
-  auto mood = ndds::Publisher<nadine::AffectState>::create(robot, ndds::topics::kAffectState).value();
+  // The bridge's readers exist once the client has subscribed; then the secured writers match them.
+  INFO("the secured spy and the secured writers never matched (DDS Security discovery)");
+  REQUIRE(talk->wait_for_matched(1, 120s));
+  REQUIRE(mood->wait_for_matched(1, 120s));
   int i = 0;
   REQUIRE(eventually(
       [&] {
