@@ -267,7 +267,7 @@ TEST_CASE("DDS Security: only the robot's identities, within their permissions, 
       for (int attempt = 0; attempt < 10 && spy_counts(listing, "control/animation_frame") != "1 0";
            ++attempt) {
         Child spy(
-            {nadine::system_test::bin_dir() + "/nadine-spy", "list", "--domain", domain, "--wait-ms", "3000"},
+            {nadine::system_test::bin_dir() + "/nadine-spy", "list", "--domain", domain, "--wait-ms", "3000", "--no-rates"},
             root / "intruder-spy.log");
         REQUIRE(spy.wait() == 0);
         listing = read(root / "intruder-spy.log");
@@ -367,7 +367,7 @@ TEST_CASE("DDS Security: only the robot's identities, within their permissions, 
     };
     for (int attempt = 0; attempt < 10 && !complete(); ++attempt) {
       Child spy(
-          {nadine::system_test::bin_dir() + "/nadine-spy", "list", "--domain", domain, "--wait-ms", "3000"},
+          {nadine::system_test::bin_dir() + "/nadine-spy", "list", "--domain", domain, "--wait-ms", "3000", "--no-rates"},
           root / "spy.log");
       REQUIRE(spy.wait() == 0);
       listing = read(root / "spy.log");

@@ -94,7 +94,7 @@ void shorten(json& j) {
 
 int usage() {
   std::fprintf(stderr,
-               "usage: nadine spy list [--wait-ms N] [--window S]   (measured rates: first second skipped, then S (2) s)\n"
+               "usage: nadine spy list [--wait-ms N] [--window S] [--no-rates]   (measured rates: first second skipped, then S (2) s)\n"
                "       nadine spy echo TOPIC [--count N] [--full]\n"
                "       nadine spy hz TOPIC [--duration S] [--window S]   (first second skipped; rate over the last S (5) s)\n"
                "       nadine spy record FILE [--format mcap|jsonl] [--compression zstd|lz4|none] [--duration S] [--topics a,b]\n"
@@ -133,8 +133,9 @@ int cmd_list(const Args& a, spy::CycloneBus& bus) {
     types[e.topic] = e.type_name;
   }
   std::map<std::string, std::unique_ptr<spy::RateMeter>> meters;
+  // --no-rates: discovery only, no reader of the spy's own (nothing on the domain changes).
   for (const auto& [topic, c] : counts) {
-    if (c.first == 0 || dds::find_topic(topic) == nullptr) continue;
+    if (a.has("--no-rates") || c.first == 0 || dds::find_topic(topic) == nullptr) continue;
     auto meter = std::make_unique<spy::RateMeter>(SystemClock::instance(), options);
     spy::RateMeter* raw = meter.get();
     if (auto s = bus.subscribe(topic, [raw](const spy::ReceivedSample&) { raw->on_sample(); }, spy::Delivery::kCdr); !s) {
