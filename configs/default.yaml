@@ -519,6 +519,7 @@ actuators:
   reconnect_max_ms: 2000       # back-off ceiling
   write_timeout_ms: 5          # a write that cannot finish in this time is a bus fault
   deactivate_timeout_ms: 2000  # longest ramp to the safe pose at shutdown before the power goes off
+  realtime_priority: 0         # > 0: servo loop under SCHED_FIFO at this priority (needs CAP_SYS_NICE)
 
 # dashboard: the robot's state in a browser (see services/dashboard/README.md). Every key is
 # optional; these are the defaults.
