@@ -97,7 +97,8 @@ std::optional<std::string> lz4_frame_decompress(std::string_view frame, std::str
     out_at += out_size;
     if (hint == 0) break;  // the frame is complete
     if (in_size == 0 && out_size == 0) {
-      error = in_at >= frame.size() ? "the frame is cut short" : "the frame decompresses to more than the record says";
+      error = in_at >= frame.size() ? "the frame is cut short"
+                                    : "the frame decompresses to more than the record says";
       break;
     }
   }

@@ -162,8 +162,8 @@ Status Writer::flush_chunk() {
     preferences.frameInfo.contentSize = chunk_.size();
     preferences.compressionLevel = options_.lz4_level;
     compressed_.resize(LZ4F_compressFrameBound(chunk_.size(), &preferences));
-    const std::size_t n =
-        LZ4F_compressFrame(compressed_.data(), compressed_.size(), chunk_.data(), chunk_.size(), &preferences);
+    const std::size_t n = LZ4F_compressFrame(compressed_.data(), compressed_.size(), chunk_.data(),
+                                             chunk_.size(), &preferences);
     if (LZ4F_isError(n)) return make_error(ErrorCode::kInternal, std::string("lz4: ") + LZ4F_getErrorName(n));
     records = std::string_view(compressed_).substr(0, n);
     index.compression = "lz4";

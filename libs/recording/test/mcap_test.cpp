@@ -75,7 +75,8 @@ std::vector<mcap::Message> read_all(mcap::Reader& reader, mcap::ReadOptions opti
 }  // namespace
 
 TEST_CASE("an MCAP recording reads back whole, in log time order, through its summary") {
-  for (const auto compression : {mcap::Compression::kZstd, mcap::Compression::kLz4, mcap::Compression::kNone}) {
+  for (const auto compression :
+       {mcap::Compression::kZstd, mcap::Compression::kLz4, mcap::Compression::kNone}) {
     const std::string name(mcap::compression_name(compression));
     INFO("compression '" << name << "'");
     const std::string path = scratch((name.empty() ? "plain" : name) + ".mcap");
@@ -176,7 +177,8 @@ TEST_CASE("lz4 chunks are LZ4 frames; a damaged frame is refused with where it i
   const auto verified = reader->verify();
   REQUIRE_FALSE(verified.ok());
   CHECK(verified.error().code == ErrorCode::kMalformed);
-  CHECK(verified.error().message.find("chunk at " + std::to_string(second.chunk_start_offset)) != std::string::npos);
+  CHECK(verified.error().message.find("chunk at " + std::to_string(second.chunk_start_offset)) !=
+        std::string::npos);
 }
 
 TEST_CASE("a recording cut short in an lz4 chunk gives every complete chunk") {

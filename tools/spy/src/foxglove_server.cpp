@@ -2,6 +2,7 @@
 #define ASIO_STANDALONE
 #include "nadine/spy/foxglove_server.h"
 
+#include <asio/ssl.hpp>
 #include <atomic>
 #include <chrono>
 #include <map>
@@ -9,7 +10,6 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
-#include <asio/ssl.hpp>
 #include <websocketpp/config/asio.hpp>
 #include <websocketpp/config/asio_no_tls.hpp>
 #include <websocketpp/server.hpp>
@@ -178,9 +178,14 @@ struct ServerImpl final : FoxgloveServer::Impl {
   }
 
   void on_fail(Handle h) {
+    websocketpp::lib::error_code ec;
+    auto con = server.get_con_from_hdl(h, ec);
+    const std::string reason = ec || !con ? "unknown" : con->get_ec().message();
     std::lock_guard lock(mutex);
     clients.erase(h);
+    if (stopped.load()) return;  // the pending accept that stop() aborts is no client
     ++counters.refused;
+    ++counters.refusal_reasons[reason];
   }
 
   void publish(std::uint32_t channel_id, std::uint64_t receive_time_ns, std::string_view payload) override;
@@ -352,7 +357,8 @@ void ServerImpl<Config>::stop() {
   server.stop_listening(ec);
   {
     std::lock_guard lock(mutex);
-    for (auto& [h, subs] : clients) server.close(h, websocketpp::close::status::going_away, "server stops", ec);
+    for (auto& [h, subs] : clients)
+      server.close(h, websocketpp::close::status::going_away, "server stops", ec);
   }
   server.stop();
   if (thread.joinable()) thread.join();

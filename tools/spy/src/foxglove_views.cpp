@@ -131,8 +131,8 @@ std::vector<ViewMessage> derive_views(const ReceivedSample& s) {
   // Without one, the writer's source stamp, else the receive time.
   const json own = s.sample.value("stamp", json(0));
   const std::int64_t stamp = own.is_number_integer() && own.get<std::int64_t>() > 0 ? own.get<std::int64_t>()
-                             : s.source_ns > 0                                         ? s.source_ns
-                                                                                       : s.received_unix_ns;
+                             : s.source_ns > 0                                      ? s.source_ns
+                                                                                    : s.received_unix_ns;
   if (s.topic == kVideo) {
     const std::string encoding = s.sample.value("encoding", "");
     const std::string frame_id = "camera_" + std::to_string(s.sample.value("camera_id", 0));

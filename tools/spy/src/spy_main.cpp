@@ -634,6 +634,8 @@ int cmd_foxglove(const Args& a, spy::CycloneBus& bus, const ListenAddress& liste
   std::fprintf(stderr, "served %llu clients (%llu refused), %llu frames sent, %llu dropped (slow clients)\n",
                static_cast<unsigned long long>(stats.clients), static_cast<unsigned long long>(stats.refused),
                static_cast<unsigned long long>(stats.frames_sent), static_cast<unsigned long long>(stats.frames_dropped));
+  for (const auto& [reason, count] : stats.refusal_reasons)
+    std::fprintf(stderr, "refused %llu: %s\n", static_cast<unsigned long long>(count), reason.c_str());
   return 0;
 }
 

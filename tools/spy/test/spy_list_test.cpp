@@ -1,9 +1,8 @@
 // `nadine spy list` prints what it measured, not the topic table's nominal rate: a writer that
 // publishes shows a measured rate, a writer that publishes nothing shows "no samples" (the table
 // says 30 Hz for the camera), a topic without writers "-". The real nadine-spy against Fast DDS.
-#include <catch2/catch.hpp>
-
 #include <atomic>
+#include <catch2/catch.hpp>
 #include <cstdio>
 #include <regex>
 #include <sstream>
@@ -55,7 +54,8 @@ TEST_CASE("spy list shows measured rates: a talking writer, a silent one, and no
     }
   });
   const char* bin_dir = std::getenv("NADINE_BIN_DIR");
-  const std::string spy = (bin_dir ? std::string(bin_dir) : std::string(NADINE_BINARY_DIR) + "/bin") + "/nadine-spy";
+  const std::string spy =
+      (bin_dir ? std::string(bin_dir) : std::string(NADINE_BINARY_DIR) + "/bin") + "/nadine-spy";
   const std::string out = run(spy + " list --domain " + std::to_string(ndds::testing::test_domain()) +
                               " --wait-ms 3000 --window 1");
   running = false;
@@ -68,6 +68,7 @@ TEST_CASE("spy list shows measured rates: a talking writer, a silent one, and no
   std::smatch hz;
   REQUIRE(std::regex_search(utterance, hz, std::regex("\\s1\\s+0\\s+(\\d+\\.\\d\\d) Hz\\s")));
   CHECK(std::stod(hz[1].str()) > 0);
-  CHECK(std::regex_search(video, std::regex("\\s1\\s+0\\s+no samples\\s+15-30 Hz")));  // measured, then nominal
+  CHECK(
+      std::regex_search(video, std::regex("\\s1\\s+0\\s+no samples\\s+15-30 Hz")));  // measured, then nominal
   CHECK(std::regex_search(affect, std::regex("\\s0\\s+0\\s+-\\s")));
 }

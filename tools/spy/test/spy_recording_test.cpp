@@ -335,8 +335,10 @@ TEST_CASE(
   CHECK(image_time["sec"] == 0);
   CHECK(image_time["nsec"].get<long>() >= 5000);
   CHECK(image_time["nsec"].get<long>() < 5000 + 12);
-  CHECK(ch["perception/faces/annotations"]["first"]["texts"][0]["timestamp"] == json({{"sec", 0}, {"nsec", 5000}}));
-  CHECK(ch["perception/faces/annotations"]["first"]["points"][0]["timestamp"] == json({{"sec", 0}, {"nsec", 5000}}));
+  CHECK(ch["perception/faces/annotations"]["first"]["texts"][0]["timestamp"] ==
+        json({{"sec", 0}, {"nsec", 5000}}));
+  CHECK(ch["perception/faces/annotations"]["first"]["points"][0]["timestamp"] ==
+        json({{"sec", 0}, {"nsec", 5000}}));
   // Receive time and the writer's source stamp, both kept (Fast DDS stamps on the same clock).
   const auto log_time = std::stoull(ch["perception/utterance"]["firstLogTime"].get<std::string>());
   const auto publish_time = std::stoull(ch["perception/utterance"]["firstPublishTime"].get<std::string>());
@@ -469,16 +471,19 @@ TEST_CASE(
 }
 
 TEST_CASE(
-    "with a keystore the bridge serves wss:// to clients of the robot's CA; plaintext off loopback is refused") {
+    "with a keystore the bridge serves wss:// to clients of the robot's CA; plaintext off loopback is "
+    "refused") {
   require_npm_clients();
   // Plaintext stays on this host: a non-loopback address without a keystore never listens.
-  for (const auto& flags : std::vector<std::vector<std::string>>{{"--listen", "0.0.0.0:0"}, {"--host", "10.1.2.3"}}) {
+  for (const auto& flags :
+       std::vector<std::vector<std::string>>{{"--listen", "0.0.0.0:0"}, {"--host", "10.1.2.3"}}) {
     std::vector<std::string> argv{bin("nadine-spy"), "foxglove", "--domain", domain()};
     argv.insert(argv.end(), flags.begin(), flags.end());
     Process refused(argv, "foxglove_refused.log");
     CHECK(refused.wait() == 2);
     INFO(refused.output());
-    CHECK(refused.output().find(flags[0] + " " + (flags[0] == "--host" ? flags[1] : std::string("0.0.0.0:0")) +
+    CHECK(refused.output().find(flags[0] + " " +
+                                (flags[0] == "--host" ? flags[1] : std::string("0.0.0.0:0")) +
                                 " is not a loopback address") != std::string::npos);
     CHECK(refused.output().find("--keystore") != std::string::npos);
   }
@@ -497,18 +502,20 @@ TEST_CASE(
 
   // The "robot" is secured too (DDS Security): the spy reads it as its read-only identity. It starts
   // first, so the participants' handshake runs while the refused clients below are tried.
-  auto robot = ndds::Participant::create(ndds::testing::test_domain(), "foxglove-test-robot",
-                                         nadine::security::identity_files(keystore, "foxglove-test-robot", true, "test"))
+  auto robot = ndds::Participant::create(
+                   ndds::testing::test_domain(), "foxglove-test-robot",
+                   nadine::security::identity_files(keystore, "foxglove-test-robot", true, "test"))
                    .value();
   auto talk = ndds::Publisher<nadine::Utterance>::create(robot, ndds::topics::kUtterance).value();
   auto mood = ndds::Publisher<nadine::AffectState>::create(robot, ndds::topics::kAffectState).value();
-  Process bridge({bin("nadine-spy"), "foxglove", "--domain", domain(), "--keystore", keystore.string(), "--listen",
-                  "127.0.0.1:0"},
+  Process bridge({bin("nadine-spy"), "foxglove", "--domain", domain(), "--keystore", keystore.string(),
+                  "--listen", "127.0.0.1:0"},
                  "bridge_tls.log");
   std::smatch port;
   REQUIRE(eventually([&] {
     const std::string out = bridge.output();
-    return std::regex_search(out, port, std::regex("wss://127\\.0\\.0\\.1:(\\d+)")) || bridge.poll().has_value();
+    return std::regex_search(out, port, std::regex("wss://127\\.0\\.0\\.1:(\\d+)")) ||
+           bridge.poll().has_value();
   }));
   INFO(bridge.output());
   REQUIRE_FALSE(bridge.poll().has_value());
@@ -520,10 +527,17 @@ TEST_CASE(
   auto run_client = [&](const std::string& ca, const std::string& cert, const std::string& key,
                         const std::string& log) {
     setenv("NADINE_WS_CA", ca.c_str(), 1);
-    if (cert.empty()) unsetenv("NADINE_WS_CERT"); else setenv("NADINE_WS_CERT", cert.c_str(), 1);
-    if (key.empty()) unsetenv("NADINE_WS_KEY"); else setenv("NADINE_WS_KEY", key.c_str(), 1);
-    auto p = std::make_unique<Process>(
-        std::vector<std::string>{"node", script("ws_client.cjs"), url, "perception/utterance,affect/state", "3"}, log);
+    if (cert.empty())
+      unsetenv("NADINE_WS_CERT");
+    else
+      setenv("NADINE_WS_CERT", cert.c_str(), 1);
+    if (key.empty())
+      unsetenv("NADINE_WS_KEY");
+    else
+      setenv("NADINE_WS_KEY", key.c_str(), 1);
+    auto p = std::make_unique<Process>(std::vector<std::string>{"node", script("ws_client.cjs"), url,
+                                                                "perception/utterance,affect/state", "3"},
+                                       log);
     unsetenv("NADINE_WS_CA");
     unsetenv("NADINE_WS_CERT");
     unsetenv("NADINE_WS_KEY");
@@ -546,8 +560,8 @@ TEST_CASE(
   }
 
   // The viewer: the keystore's CA for the server, its own certificate for itself.
-  auto client = run_client(viewer.identity_ca.string(), viewer.certificate.string(), viewer.private_key.string(),
-                           "wss_client.log");
+  auto client = run_client(viewer.identity_ca.string(), viewer.certificate.string(),
+                           viewer.private_key.string(), "wss_client.log");
   // The bridge's readers exist once the client has subscribed; then the secured writers match them.
   INFO("the secured spy and the secured writers never matched (DDS Security discovery)");
   REQUIRE(talk->wait_for_matched(1, 120s));
@@ -582,5 +596,10 @@ TEST_CASE(
   CHECK(utterances == 3);
   CHECK(feelings == 3);
   CHECK(bridge.stop() == 0);
-  CHECK(bridge.output().find("(3 refused)") != std::string::npos);
+  // The three refused clients were counted (and why, as the TLS library says it).
+  std::smatch refused;
+  const std::string log = bridge.output();
+  REQUIRE(std::regex_search(log, refused, std::regex("\\((\\d+) refused\\)")));
+  CHECK(refused[1].str() == "3");
+  CHECK(log.find("refused 3: TLS handshake failed") != std::string::npos);
 }

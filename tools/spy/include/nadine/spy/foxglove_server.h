@@ -8,6 +8,7 @@
 // carry no project headers and build in their own target (nadine_spy_foxglove_server).
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -39,6 +40,7 @@ struct FoxgloveServerOptions {
 struct FoxgloveStats {
   std::uint64_t clients = 0, frames_sent = 0, frames_dropped = 0;
   std::uint64_t refused = 0;  // connections that failed before opening (TLS handshake, subprotocol)
+  std::map<std::string, std::uint64_t> refusal_reasons;  // why, as the library says it
 };
 
 class FoxgloveServer {

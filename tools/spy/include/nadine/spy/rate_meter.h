@@ -24,13 +24,13 @@ struct RateMeterOptions {
 };
 
 struct RateReading {
-  bool any = false;             // a sample has been received at all
-  bool warming_up = false;      // still within the first `warmup` after the first sample
+  bool any = false;               // a sample has been received at all
+  bool warming_up = false;        // still within the first `warmup` after the first sample
   std::uint64_t not_counted = 0;  // samples of the warm-up
-  std::size_t samples = 0;      // counted samples in the window
-  std::optional<double> hz;     // needs two samples in the window
+  std::size_t samples = 0;        // counted samples in the window
+  std::optional<double> hz;       // needs two samples in the window
   double min_interval_s = 0, max_interval_s = 0, stddev_interval_s = 0;
-  double span_s = 0;            // from the window's first counted sample to its last
+  double span_s = 0;  // from the window's first counted sample to its last
   double window_s = 0;
 };
 
