@@ -86,7 +86,7 @@ void add_common(CLI::App* app, nadine::cli::CommonOptions& common) {
 }
 
 // User ids are bounded by the IDL (string<64>, nadine/common/user_id.h).
-constexpr std::size_t kMaxUserId = kMaxUserIdBytes;  // nadine/common/user_id.h
+constexpr std::size_t kMaxUserId = nadine::kMaxUserIdBytes;
 
 CLI::Option* add_user(CLI::App* app, std::string& user) {
   return app->add_option("--user", user, "the user id the robot knows you by")
