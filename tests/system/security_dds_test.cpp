@@ -162,6 +162,9 @@ std::string spy_counts(const std::string& listing, const std::string& topic) {
 }  // namespace
 
 TEST_CASE("DDS Security: only the robot's identities, within their permissions, are heard") {
+  // Fast DDS's security plugins, whatever vendor the run chose (the test reads Fast DDS entities
+  // through raw()); Cyclone's are system_security_cyclone_test's.
+  unsetenv("NADINE_DDS_VENDOR");
   const fs::path root = fs::temp_directory_path() / ("nadine_security_dds_" + std::to_string(::getpid()));
   fs::remove_all(root);
   const fs::path robot = root / "robot", foreign = root / "foreign", forgery = root / "forgery";

@@ -66,4 +66,19 @@ void configure_vendor(const std::string& value, const std::string& key) {
   g_configured_vendor.store(static_cast<int>(*vendor));
 }
 
+DdsSection read_dds_section(ConfigNode node) {
+  DdsSection section;
+  node.get("keystore", section.keystore);
+  node.get_choice("vendor", section.vendor, {"fastdds", "cyclonedds"});
+  ConfigNode per_service = node.child("vendors");
+  for (const std::string& name : per_service.keys()) {
+    std::string vendor;
+    per_service.get_choice(name, vendor, {"fastdds", "cyclonedds"});
+    section.vendors[name] = vendor;
+  }
+  per_service.finish();
+  node.finish();
+  return section;
+}
+
 }  // namespace nadine::dds

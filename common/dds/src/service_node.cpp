@@ -186,24 +186,15 @@ int run_service(int argc, char** argv, const std::string& service, const std::fu
     log::init(service, args.log_level.empty() ? robot.log_level : args.log_level);
     // dds.keystore turns DDS Security and gRPC TLS on, like NADINE_KEYSTORE; the service runs as
     // its own identity whatever NADINE_IDENTITY says.
-    ConfigNode dds_section = root.child("dds");
-    std::string keystore;
-    dds_section.get("keystore", keystore);
     // dds.vendor picks the middleware (NADINE_DDS_VENDOR, when set, wins: a test or `nadine up`
-    // splitting a mesh sets it per process).
-    std::string vendor(vendor_name(kDefaultVendor));
-    dds_section.get_choice("vendor", vendor, {"fastdds", "cyclonedds"});
-    configure_vendor(vendor, "dds.vendor");
-    // dds.vendors: {service: vendor}, a mixed mesh from one config (read whole, so a typo in
-    // another service's entry is caught by every service).
-    ConfigNode per_service = dds_section.child("vendors");
-    for (const std::string& name : per_service.keys()) {
-      std::string own;
-      per_service.get_choice(name, own, {"fastdds", "cyclonedds"});
-      if (name == service) configure_vendor(own, "dds.vendors." + name);
+    // splitting a mesh sets it per process); dds.vendors: {service: vendor}, a mixed mesh from one
+    // config (read whole, so a typo in another service's entry is caught by every service).
+    const DdsSection dds_section = read_dds_section(root.child("dds"));
+    const std::string& keystore = dds_section.keystore;
+    configure_vendor(dds_section.vendor, "dds.vendor");
+    if (auto own = dds_section.vendors.find(service); own != dds_section.vendors.end()) {
+      configure_vendor(own->second, "dds.vendors." + service);
     }
-    per_service.finish();
-    dds_section.finish();
     security::configure_process(keystore, path, service);
     const int domain = args.domain ? *args.domain : resolve_domain_id(robot.domain);
     if (args.check_config) {

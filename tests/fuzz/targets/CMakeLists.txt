@@ -19,12 +19,13 @@ set(S ${NADINE_SOURCE_DIR})
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_package(ZLIB REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
 # Instrumented code: everything of ours. The sanitizers stop at the first finding so that libFuzzer
-# saves the input. Debian's system libraries (yaml-cpp, zstd) are linked uninstrumented.
+# saves the input. Debian's system libraries (yaml-cpp, zstd, lz4) are linked uninstrumented.
 set(FUZZ_FLAGS -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all)
 add_library(fuzz_code STATIC
   ${S}/common/src/result.cpp
@@ -46,7 +47,7 @@ target_include_directories(fuzz_code PUBLIC
   ${S}/libs/servo_protocols/include ${S}/libs/recording/include)
 target_compile_definitions(fuzz_code PRIVATE NADINE_SOURCE_DIR="${S}" PUBLIC NADINE_VERSION="fuzz")
 target_compile_options(fuzz_code PUBLIC ${FUZZ_FLAGS} PRIVATE -fsanitize=fuzzer-no-link)
-target_link_libraries(fuzz_code PUBLIC yaml-cpp nlohmann_json::nlohmann_json PkgConfig::ZSTD ZLIB::ZLIB)
+target_link_libraries(fuzz_code PUBLIC yaml-cpp nlohmann_json::nlohmann_json PkgConfig::ZSTD PkgConfig::LZ4 ZLIB::ZLIB)
 target_link_options(fuzz_code PUBLIC -fsanitize=fuzzer,address,undefined)
 
 foreach(entry sse openai_wire maestro dynamixel framed mcap json_lines config)

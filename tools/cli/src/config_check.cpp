@@ -10,6 +10,7 @@
 #include "nadine/asr/asr_config.h"
 #include "nadine/cli/launch_plan.h"
 #include "nadine/common/robot_config.h"
+#include "nadine/dds/environment.h"
 #include "nadine/dashboard/dashboard_state.h"
 #include "nadine/llm/llm_config.h"
 #include "nadine/memory/memory_config.h"
@@ -31,12 +32,7 @@ const std::vector<SectionReader>& readers() {
   static const std::vector<SectionReader> all = {
       {"robot", [](ConfigNode n) { read_robot_config(n); }},
       {"services", [](ConfigNode n) { read_launch_plan(n); }},
-      {"dds",
-       [](ConfigNode n) {
-         std::string keystore;
-         n.get("keystore", keystore);
-         n.finish();
-       }},
+      {"dds", [](ConfigNode n) { dds::read_dds_section(n); }},
       {"sensors", [](ConfigNode n) { sensor_gateway::read_sensor_gateway_config(n); }},
       {"vision", [](ConfigNode n) { vision::read_vision_config(n); }},
       {"asr", [](ConfigNode n) { asr::read_asr_config(n); }},

@@ -71,7 +71,7 @@ TEST_CASE("unknown flags, missing values and bad values are errors with exit 2")
       {"up", "--bogus"},
       {"up", "--only"},
       {"say"},
-      {"say", "hello", "--user", "a-user-id-longer-than-eleven"},
+      {"say", "hello", "--user", std::string(65, 'u')},  // user ids are at most 64 bytes
       {"chat", "--nmae", "Mei"},
       {"no-such-command"},
       {"bench"},

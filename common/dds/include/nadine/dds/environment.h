@@ -1,8 +1,11 @@
 #pragma once
 // Vendor-neutral DDS set-up every binary shares (Fast DDS services and the Cyclone spy alike).
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
+
+#include "nadine/common/config.h"
 
 namespace nadine::dds {
 
@@ -32,5 +35,15 @@ Vendor process_vendor();
 // Records dds.vendor from the robot config ("" keeps the default); run_service calls it.
 // Throws ConfigError naming `key` for an unknown vendor.
 void configure_vendor(const std::string& value, const std::string& key = "dds.vendor");
+
+// The robot config's `dds:` section, read whole (an unknown key is a ConfigError naming it), by
+// run_service and by the whole-file check alike: the keystore, dds.vendor and dds.vendors
+// ({service: vendor}, a mixed mesh from one config; every entry checked).
+struct DdsSection {
+  std::string keystore;
+  std::string vendor{"fastdds"};
+  std::map<std::string, std::string> vendors;
+};
+DdsSection read_dds_section(ConfigNode node);
 
 }  // namespace nadine::dds
