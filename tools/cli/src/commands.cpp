@@ -285,14 +285,18 @@ int command_up(const UpOptions& options, const fs::path& bin_dir) {
                 children.size());
     return 0;
   }
-  MeshLock::Holder holder;
-  std::optional<MeshLock> lock = MeshLock::acquire(domain, holder);
-  if (!lock) {
-    std::fprintf(stderr,
-                 "nadine up: a mesh is already running on domain %d (nadine up, pid %d); stop it first, or start this one "
-                 "with --domain N\n",
-                 domain, static_cast<int>(holder.pid));
-    return 1;
+  std::vector<MeshLock> locks;
+  for (const ChildSpec& child : children) {
+    MeshLock::Holder holder;
+    std::optional<MeshLock> lock = MeshLock::acquire(domain, child.name, holder);
+    if (!lock) {
+      std::fprintf(stderr,
+                   "nadine up: a mesh is already running on domain %d with %s (nadine up, pid %d); stop it first, "
+                   "start this one with --domain N, or leave %s out with --only\n",
+                   domain, child.name.c_str(), static_cast<int>(holder.pid), child.name.c_str());
+      return 1;
+    }
+    locks.push_back(std::move(*lock));
   }
   install_stop_handlers();
   SupervisorOptions supervisor_options;

@@ -10,10 +10,11 @@ namespace nadine::cli {
 
 namespace {
 
-socklen_t abstract_address(int domain, sockaddr_un& address) {
+socklen_t abstract_address(int domain, const std::string& service, sockaddr_un& address) {
   std::memset(&address, 0, sizeof(address));
   address.sun_family = AF_UNIX;
-  const std::string name = "nadine-up-domain-" + std::to_string(domain);
+  std::string name = "nadine-up-domain-" + std::to_string(domain) + "-" + service;
+  if (name.size() > sizeof(address.sun_path) - 1) name.resize(sizeof(address.sun_path) - 1);
   // sun_path[0] == '\0': the abstract namespace; the length, not a terminator, ends the name.
   std::memcpy(address.sun_path + 1, name.data(), name.size());
   return static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + 1 + name.size());
@@ -21,9 +22,9 @@ socklen_t abstract_address(int domain, sockaddr_un& address) {
 
 }  // namespace
 
-std::optional<MeshLock> MeshLock::acquire(int domain, Holder& holder) {
+std::optional<MeshLock> MeshLock::acquire(int domain, const std::string& service, Holder& holder) {
   sockaddr_un address;
-  const socklen_t length = abstract_address(domain, address);
+  const socklen_t length = abstract_address(domain, service, address);
   const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (fd < 0) return std::nullopt;
   if (::bind(fd, reinterpret_cast<sockaddr*>(&address), length) == 0 && ::listen(fd, 4) == 0) return MeshLock(fd);

@@ -1,8 +1,10 @@
 #pragma once
-// One mesh per DDS domain: `nadine up` holds a lock named after the domain for as long as it runs,
-// and a second `nadine up` on that domain is refused and told the pid of the first.
+// One copy of each service per DDS domain: `nadine up` holds a lock per service it launches, named
+// after the domain and the service, for as long as it runs. A second `nadine up` that would launch
+// a service already running on that domain is refused and told the pid of the first; one that
+// launches other services (`--only`, the rest of a mesh) is not.
 //
-// The lock is a listening Unix socket in the abstract namespace ("\0nadine-up-domain-N"): the
+// A lock is a listening Unix socket in the abstract namespace ("\0nadine-up-domain-N-SERVICE"): the
 // kernel releases it when the process ends however it ends (SIGKILL included), so there is no
 // stale lock file to clean up, and nothing is written to disk. Abstract sockets belong to the
 // network namespace, which is exactly the reach of the loopback-only DDS defaults: two meshes in
@@ -20,8 +22,8 @@ class MeshLock {
   struct Holder {
     pid_t pid = 0;  // 0 when the kernel did not say
   };
-  // Takes the lock of `domain`, or says who holds it.
-  static std::optional<MeshLock> acquire(int domain, Holder& holder);
+  // Takes the lock of `service` on `domain`, or says who holds it.
+  static std::optional<MeshLock> acquire(int domain, const std::string& service, Holder& holder);
   MeshLock(MeshLock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
   MeshLock& operator=(MeshLock&&) = delete;
   MeshLock(const MeshLock&) = delete;
