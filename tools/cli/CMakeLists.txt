@@ -4,7 +4,7 @@ nadine_library(nadine_launch_plan SOURCES src/launch_plan.cpp DEPS nadine_common
 # The whole-file config check: every section through its service's reader (tools may link services).
 nadine_library(nadine_config_check SOURCES src/config_check.cpp
   DEPS nadine_launch_plan nadine_actuator nadine_affect nadine_agent nadine_animation nadine_asr nadine_dashboard
-       nadine_llm nadine_memory nadine_sensor_gateway nadine_tools nadine_vision)
+       nadine_llm nadine_memory nadine_sensor_gateway nadine_tools nadine_vision nadine_topics)
 nadine_executable(nadine-check-config SOURCES src/check_config_main.cpp DEPS nadine_config_check)
 nadine_executable(nadine SOURCES src/main.cpp src/commands.cpp src/agent_link_adapter.cpp src/mesh_lock.cpp
   DEPS nadine_supervisor nadine_launch_plan nadine_dds)
