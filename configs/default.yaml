@@ -128,6 +128,26 @@ asr:
     onset_ms: 100              # continuous speech needed to open a turn
     preroll_ms: 300            # audio kept from before the onset
     end_silence_ms: 600        # silence that ends the turn
+    mode: fixed                # fixed (end_silence_ms) | adaptive (the silence follows text, pitch and rate)
+    speculative: false         # at decide_after_ms of silence publish a tentative final (confirmed or cancelled later)
+    decide_after_ms: 160       # the end-of-turn cues are read after this much silence
+    complete_silence_ms: 200   # adaptive: complete sentence/question and a pitch that agrees
+    neutral_silence_ms: 500    # adaptive: complete text but a level pitch, or nothing to go by
+    incomplete_silence_ms: 1100  # adaptive: trailing "and", "so", "because", "um", "the", "to", ...
+    max_silence_ms: 2000       # adaptive: never more (after the rate scaling)
+    rate:
+      reference_syllables_per_s: 4.0  # silence x reference / the speaker's rate ...
+      min_factor: 0.8          # ... bounded below
+      max_factor: 1.5          # ... and above
+      smoothing: 0.3           # weight of the newest turn in the speaker's running rate
+    pitch:
+      min_hz: 70.0             # YIN search range
+      max_hz: 400.0
+      yin_threshold: 0.15      # YIN's absolute threshold
+      window_ms: 400           # voiced stretch before the pause whose pitch trend counts
+      min_voiced_ms: 120       # less voiced audio than this: no verdict
+      falling_st_per_s: -4.0   # slope at or below this: falling
+      rising_st_per_s: 4.0     # at or above this: rising; between: level
     min_utterance_ms: 300      # shorter speech is noise: no recognition
     max_utterance_ms: 15000    # a turn is cut here
   self_voice:
@@ -192,6 +212,7 @@ agent:
   tools_address: 127.0.0.1:50052 # tool-hub
   memory_address: 127.0.0.1:50053  # memory-store
   turn_budget_ms: 8000           # wall clock for a whole turn
+  speculation_timeout_ms: 5000   # a tentative utterance's answer waits this long for confirmation, then is dropped
   llm_timeout_ms: 6000           # one LLM call
   contextualise_timeout_ms: 1500 # the question rewrite
   retrieve_timeout_ms: 1000      # Memory.Retrieve
@@ -505,6 +526,10 @@ animation:
     blink_close_ms: 60                   # closing is faster than opening
     blink_hold_ms: 30
     blink_open_ms: 110
+  thinking:                              # agent status thinking: confirmed end of turn -> first word
+    backchannel_after_ms: 700            # after a statement, an answer this late gets a small nod; 0 = never
+    backchannel_category: agreement      # gesture clips of this category (configs/gestures)
+    backchannel_intensity: 0.0           # 0 = the smallest amplitude scaling of the clip
 
 # actuator-bridge (services/actuator-bridge/README.md). The joints themselves are in rig_file.
 actuators:
