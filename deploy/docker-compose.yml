@@ -109,7 +109,7 @@ services:
     <<: *host
     hostname: perception
     entrypoint: ["/opt/nadine/bin/nadine-lan-host", "/opt/nadine/bin/nadine", "up", "--config", "/opt/nadine/configs/demo/robot.yaml",
-                 "--only", "sensor-gateway,vision,asr-bridge"]
+                 "--only", "vision,asr-bridge"]   # the demo config launches no sensor-gateway: the demo is the camera and microphone
     environment:
       <<: *host-env
       NADINE_LAN_ADDRESS: 10.213.80.11
