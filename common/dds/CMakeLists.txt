@@ -10,12 +10,15 @@ find_path(NADINE_CYCLONE_SECURITY_DIR libdds_security_auth.so
 if(NOT NADINE_CYCLONE_SECURITY_DIR)
   message(FATAL_ERROR "Cyclone DDS security plugins (libdds_security_auth.so, package libddsc0debian) not found")
 endif()
+# nadine_cyclone_security: Cyclone's security plugins with a keystore identity, for the wrapper's
+# Cyclone backend and the Cyclone spy (which must not see the Fast DDS types).
+nadine_library(nadine_cyclone_security SOURCES src/cyclone_security.cpp DEPS nadine_keystore CycloneDDS::ddsc)
+target_compile_definitions(nadine_cyclone_security PRIVATE NADINE_CYCLONE_SECURITY_DIR="${NADINE_CYCLONE_SECURITY_DIR}")
 nadine_library(nadine_dds
   SOURCES src/participant.cpp src/qos.cpp src/endpoint.cpp src/service_node.cpp
           src/cyclone/fastcdr_sertype.cpp src/cyclone/cyclone_backend.cpp
   DEPS nadine_common nadine_topics nadine_keystore nadine_dds_types fastrtps fastcdr
-  PRIVATE_DEPS CycloneDDS::ddsc)
-target_compile_definitions(nadine_dds PRIVATE NADINE_CYCLONE_SECURITY_DIR="${NADINE_CYCLONE_SECURITY_DIR}")
+  PRIVATE_DEPS CycloneDDS::ddsc nadine_cyclone_security)
 
 # nadine_dds_testing: shared participants for DDS test binaries (link it into nadine_dds_test targets).
 add_library(nadine_dds_testing STATIC testing/src/test_participants.cpp)

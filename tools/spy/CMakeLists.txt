@@ -6,13 +6,6 @@ add_custom_command(OUTPUT ${_gen}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gen_cyclone_json.py ${NADINE_IDL}
   COMMENT "JSON conversions for the Cyclone types" VERBATIM)
 
-# Cyclone's DDS Security plugins (Debian: libddsc0debian/, outside the linker's path).
-find_path(NADINE_CYCLONE_SECURITY_DIR libdds_security_auth.so
-  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE} NO_DEFAULT_PATH)
-if(NOT NADINE_CYCLONE_SECURITY_DIR)
-  message(FATAL_ERROR "Cyclone DDS security plugins (libdds_security_auth.so, package libddsc0debian) not found")
-endif()
-
 # The Foxglove WebSocket server on websocketpp (Debian's libwebsocketpp-dev over standalone asio,
 # libasio-dev). websocketpp 0.8 does not compile as C++20, so this one source is C++17 and sees no
 # project header. wss:// is asio's OpenSSL stream (libssl-dev).
@@ -29,10 +22,9 @@ target_include_directories(nadine_spy_foxglove_server SYSTEM PRIVATE ${NADINE_WE
 
 nadine_library(nadine_spy
   SOURCES src/cyclone_bus.cpp src/cyclone_security.cpp src/type_registry.cpp src/foxglove_views.cpp src/mcap_recorder.cpp src/replay.cpp src/rate_meter.cpp ${_gen}
-  DEPS nadine_common nadine_topics nadine_keystore nadine_recording nadine_text nadine_spy_foxglove_server CycloneDDS::ddsc nlohmann_json::nlohmann_json
+  DEPS nadine_common nadine_topics nadine_keystore nadine_cyclone_security nadine_recording nadine_text nadine_spy_foxglove_server CycloneDDS::ddsc nlohmann_json::nlohmann_json
   # PRIVATE: idlc's nadine.h must never reach a target that also sees fastddsgen's nadine.h.
   PRIVATE_DEPS nadine_dds_cyclone_types)
-target_compile_definitions(nadine_spy PRIVATE NADINE_CYCLONE_SECURITY_DIR="${NADINE_CYCLONE_SECURITY_DIR}")
 
 nadine_executable(nadine-spy SOURCES src/spy_main.cpp DEPS nadine_spy)
 

@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench_child.h"
 #include "nadine/common/clock.h"
 #include "nadine/dds/endpoint.h"
 #include "nadine/dds/environment.h"
@@ -38,76 +39,12 @@ constexpr const char* kUsage = R"(usage: nadine-bench-e2e [--iterations N] [--wa
 Brings up the mesh once per first-token delay (ms) of the scripted LLM and times N typed turns.
 )";
 
-// A child process whose stdout we read line by line.
-struct Child {
-  pid_t pid = -1;
-  FILE* out = nullptr;
-  bool read_until(const std::string& marker, std::string* line_out, std::chrono::seconds timeout) {
-    const auto end = SteadyClock::now() + timeout;
-    char buf[4096];
-    while (SteadyClock::now() < end && fgets(buf, sizeof(buf), out)) {
-      const std::string line = buf;
-      if (line.find(marker) != std::string::npos) {
-        if (line_out) *line_out = line;
-        return true;
-      }
-    }
-    return false;
-  }
-  void stop() {
-    if (pid <= 0) return;
-    ::kill(pid, SIGINT);
-    // Drain so the child never blocks on a full pipe while shutting down.
-    char buf[4096];
-    while (out && fgets(buf, sizeof(buf), out)) {
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    if (out) fclose(out);
-    pid = -1;
-    out = nullptr;
-  }
-};
-
-Child spawn(const std::vector<std::string>& argv, const std::vector<std::string>& env) {
-  int fds[2];
-  Child c;
-  if (pipe(fds) != 0) return c;
-  const pid_t parent = getpid();
-  c.pid = fork();
-  if (c.pid == 0) {
-    // The benchmark killed must not leave its mesh running: the kernel sends SIGTERM, which
-    // nadine-demo answers by stopping its services.
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(1);
-    dup2(fds[1], STDOUT_FILENO);
-    // Not this terminal: nadine-demo --keep-running would take what is typed here as speech.
-    const int devnull = open("/dev/null", O_RDONLY);
-    if (devnull >= 0) dup2(devnull, STDIN_FILENO);
-    close(fds[0]);
-    close(fds[1]);
-    for (const auto& e : env) putenv(strdup(e.c_str()));
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  close(fds[1]);
-  c.out = fdopen(fds[0], "r");
-  return c;
-}
+using nadine::demo::bench::Child;
+using nadine::demo::bench::percentile;
+using nadine::demo::bench::spawn;
 
 double ms(SteadyClock::time_point a, SteadyClock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double rank = p / 100.0 * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(rank);
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (v[hi] - v[lo]) * (rank - static_cast<double>(lo));
-}
 
 struct Samples {
   std::map<std::string, std::vector<double>> stage;  // name → ms

@@ -9,6 +9,7 @@
 
 #include "nadine/common/clock.h"
 #include "nadine/common/config.h"
+#include "nadine/dds/cyclone_security.h"
 #include "nadine/spy/cyclone_security.h"
 #include "nadine/spy/type_registry.h"
 
@@ -98,7 +99,7 @@ Result<std::unique_ptr<CycloneBus>> CycloneBus::create(int domain_id) {
   std::unique_ptr<CycloneBus> self(new CycloneBus());
   // With a keystore the spy joins as its identity (read-only nadine-spy unless NADINE_IDENTITY).
   const auto identity = spy_identity();
-  dds_qos_t* qos = identity ? make_security_qos(*identity) : nullptr;
+  dds_qos_t* qos = identity ? dds::cyclone_security_qos(*identity) : nullptr;
   self->participant_ = dds_create_participant(static_cast<dds_domainid_t>(domain_id), qos, nullptr);
   if (qos) dds_delete_qos(qos);
   if (self->participant_ < 0 && identity) {

@@ -29,9 +29,6 @@ namespace nadine::dds::cyclone {
 dds_qos_t* writer_qos(const QosSpec& spec);
 dds_qos_t* reader_qos(const QosSpec& spec);
 
-// Cyclone's DDS Security properties for the identity's keystore files (the same files Fast DDS reads).
-dds_qos_t* security_qos(const security::IdentityFiles& id);
-
 class ParticipantEntity {
  public:
   // Throws ConfigError when `identity` is set and Cyclone refuses its files: no plaintext fallback.

@@ -1,8 +1,6 @@
 #pragma once
-// DDS Security for the Cyclone spy: Cyclone's own plugins (libdds_security_auth/ac/crypto from
-// libddsc0debian) with the keystore identity's files as participant QoS properties.
-#include <dds/dds.h>
-
+// DDS Security for the Cyclone spy: its identity; the QoS is nadine::dds::cyclone_security_qos
+// (nadine/dds/cyclone_security.h), shared with the wrapper's Cyclone backend.
 #include <optional>
 
 #include "nadine/security/keystore.h"
@@ -12,8 +10,5 @@ namespace nadine::spy {
 // The spy's identity when a keystore is in force: NADINE_IDENTITY, else the read-only "nadine-spy".
 // Throws ConfigError naming the key when the files are missing.
 std::optional<security::IdentityFiles> spy_identity();
-
-// A participant QoS with the security properties of `identity` (dds_delete_qos it).
-dds_qos_t* make_security_qos(const security::IdentityFiles& identity);
 
 }  // namespace nadine::spy
